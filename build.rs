@@ -1,8 +1,10 @@
 //! Embeds the default configuration tree in the binary: every `*.toml` under `config/` and
 //! every `*.dbc` under `dbc/`, listed here so that a file added to either tree is built in
 //! without touching code. The generated table (`$OUT_DIR/builtin_files.rs`) maps each file's
-//! path in the tree (`config/gateway.toml`, `dbc/merged/adins.dbc`) to its bytes; the absolute
-//! paths `include_bytes!` reads from exist only at compile time and do not reach the binary.
+//! path in the tree (`config/gateway.toml`, `dbc/merged/adins.dbc`) to its bytes. Each
+//! `include_bytes!` names its file relative to `CARGO_MANIFEST_DIR`, expanded when the crate is
+//! compiled: a checkout moved, or a second clone sharing a `CARGO_TARGET_DIR`, reads its own
+//! files rather than those of the checkout that first ran this script.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -44,8 +46,12 @@ fn main() {
             .components()
             .map(|c| c.as_os_str().to_str().expect("UTF-8 file names"))
             .collect();
-        let abs = abs.to_str().expect("UTF-8 paths");
-        writeln!(code, "    ({:?}, include_bytes!({abs:?})),", rel.join("/")).unwrap();
+        let rel = rel.join("/");
+        writeln!(
+            code,
+            "    ({rel:?}, include_bytes!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/\", {rel:?}))),"
+        )
+        .unwrap();
     }
     code.push_str("];\n");
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("set by cargo"));
