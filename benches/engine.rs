@@ -12,6 +12,7 @@ use adins::engine::{Engine, RxTime};
 use adins::rig::closed_loop::{self, Sender};
 use adins::rig::{Rig, RigOptions};
 use adins::sim::scenario_file;
+use adins::wire::Sensor;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
@@ -134,7 +135,7 @@ fn main() {
             (
                 c.updates + c.rejections,
                 c.predictions,
-                e.counters().adc_samples,
+                e.counters().samples[Sensor::Adc],
             )
         };
         let t = Instant::now();
@@ -158,7 +159,7 @@ fn main() {
             } else {
                 cyc_plain.push(us);
             }
-        } else if e.counters().adc_samples != adc0 {
+        } else if e.counters().samples[Sensor::Adc] != adc0 {
             adc_done.push(us);
         } else {
             other.push(us);

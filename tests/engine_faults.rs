@@ -9,6 +9,7 @@ use adins::engine::Phase;
 use adins::nav::navigator::Aid;
 use adins::nav::state::V_ID;
 use adins::rig::RigOptions;
+use adins::wire::Sensor;
 use common_engine::*;
 use std::cell::Cell;
 use std::collections::VecDeque;
@@ -72,7 +73,7 @@ fn adc_silent_for_30_s_coasts_and_recovers() {
     };
     l.run_until(g0, &mut inj, &mut |_| {});
     let before = nav(&l);
-    assert!(l.engine.status().health.adc_ok);
+    assert!(l.engine.status().health.ok[Sensor::Adc]);
     assert!(nav_phase(l.engine.phase()), "{:?}", l.engine.phase());
     // The engine notices within its ADC timeout (0.5 s) plus a cycle.
     l.run_until(g0 + 0.6, &mut inj, &mut |_| {});
@@ -80,7 +81,11 @@ fn adc_silent_for_30_s_coasts_and_recovers() {
     let mut phases = Vec::new();
     l.run_until(g1, &mut inj, &mut |l| {
         let st = l.engine.status();
-        assert!(!st.health.adc_ok, "t {}: adc_ok during the gap", st.t);
+        assert!(
+            !st.health.ok[Sensor::Adc],
+            "t {}: adc_ok during the gap",
+            st.t
+        );
         assert_eq!(st.phase, Phase::NoAirData, "t {}", st.t);
         phases.push(st.phase);
     });
@@ -104,7 +109,7 @@ fn adc_silent_for_30_s_coasts_and_recovers() {
     let after = nav(&l);
     let st = l.engine.status();
     eprintln!("1 s after gap {after:?} phase {:?}", st.phase);
-    assert!(st.health.adc_ok);
+    assert!(st.health.ok[Sensor::Adc]);
     assert!(nav_phase(st.phase), "{:?}", st.phase);
     assert!(after.0 >= end.0 + 3 * 15, "updates {} → {}", end.0, after.0);
     assert!(after.1 >= g1, "time_last_fuse {}", after.1);
@@ -130,12 +135,12 @@ fn adc_failure_warning_rejects_and_recovers() {
     l.run_until(g0, &mut inj, &mut |_| {});
     let c0 = l.engine.counters();
     let u0 = l.engine.navigator().counters().updates;
-    assert_eq!(c0.adc_rejected, 0);
+    assert_eq!(c0.rejected[Sensor::Adc], 0);
     l.run_until(g0 + 0.6, &mut inj, &mut |_| {});
     let u_start = l.engine.navigator().counters().updates;
     l.run_until(g1, &mut inj, &mut |l| {
         let st = l.engine.status();
-        assert!(!st.health.adc_ok, "t {}", st.t);
+        assert!(!st.health.ok[Sensor::Adc], "t {}", st.t);
         assert_eq!(st.phase, Phase::NoAirData, "t {}", st.t);
     });
     let c1 = l.engine.counters();
@@ -143,20 +148,27 @@ fn adc_failure_warning_rejects_and_recovers() {
     let u1 = l.engine.navigator().counters().updates;
     eprintln!(
         "bad TAS frames {bad}: adc_rejected {} unusable_words {} parity {} adc_samples {} → {}, updates {u0} → {u_start} → {u1}",
-        c1.adc_rejected, c1.unusable_words, c1.parity_words, c0.adc_samples, c1.adc_samples
+        c1.rejected[Sensor::Adc],
+        c1.unusable_words,
+        c1.parity_words,
+        c0.samples[Sensor::Adc],
+        c1.samples[Sensor::Adc]
     );
     assert!(bad >= 399, "{bad}");
     assert!(
-        c1.adc_rejected >= bad - 1 && c1.adc_rejected <= bad,
+        c1.rejected[Sensor::Adc] >= bad - 1 && c1.rejected[Sensor::Adc] <= bad,
         "{c1:?}"
     );
-    assert_eq!(c1.unusable_words - c0.unusable_words, c1.adc_rejected);
+    assert_eq!(
+        c1.unusable_words - c0.unusable_words,
+        c1.rejected[Sensor::Adc]
+    );
     assert_eq!(c1.parity_words, 0, "only the SSM is bad");
-    assert!(c1.adc_samples - c0.adc_samples <= 1);
+    assert!(c1.samples[Sensor::Adc] - c0.samples[Sensor::Adc] <= 1);
     assert_eq!(u_start, u1, "no update from a failed sample");
     l.run_until(g1 + 1.0, &mut inj, &mut |_| {});
     let st = l.engine.status();
-    assert!(st.health.adc_ok);
+    assert!(st.health.ok[Sensor::Adc]);
     assert!(nav_phase(st.phase), "{:?}", st.phase);
     assert!(st.updates > u1 + 45, "updates {} after {u1}", st.updates);
     l.run(&mut inj, &mut |_| {});
@@ -261,8 +273,14 @@ fn parity_errors_and_unknown_ids_are_counted() {
     );
     assert_eq!(c.frames_unknown_id, unknown);
     assert_eq!(c.unusable_words, 0, "parity errors are not double-counted");
-    assert!(c.ins_rejected > 0 && c.ins_rejected <= ins_hit, "{c:?}");
-    assert!(c.adc_rejected > 0 && c.adc_rejected <= adc_hit, "{c:?}");
+    assert!(
+        c.rejected[Sensor::Ins] > 0 && c.rejected[Sensor::Ins] <= ins_hit,
+        "{c:?}"
+    );
+    assert!(
+        c.rejected[Sensor::Adc] > 0 && c.rejected[Sensor::Adc] <= adc_hit,
+        "{c:?}"
+    );
     assert!(nav_phase(l.engine.phase()));
     assert!(l.engine.resets().counters.sets_acked > 300);
     assert_consistent(&l, "bit errors");
@@ -391,7 +409,11 @@ fn adc_fate(l: &Loop) -> (u64, u64, u64) {
     let c = l.engine.counters();
     let n = l.engine.navigator().counters();
     assert_eq!((n.updates + n.rejections) % 3, 0);
-    (c.adc_samples, (n.updates + n.rejections) / 3, n.unpaired)
+    (
+        c.samples[Sensor::Adc],
+        (n.updates + n.rejections) / 3,
+        n.unpaired,
+    )
 }
 
 /// (6a) Air data late by `lo..hi` s (each sample's frames together).
@@ -412,7 +434,7 @@ fn late_adc(lo: f64, hi: f64) -> (u64, u64, u64) {
     let mut aligned_at = None;
     l.run(&mut inj, &mut |l| {
         if aligned_at.is_none() && l.engine.phase() != Phase::Align {
-            aligned_at = Some(l.engine.counters().adc_samples);
+            aligned_at = Some(l.engine.counters().samples[Sensor::Adc]);
         }
     });
     let (acc, fused, unpaired) = adc_fate(&l);
@@ -569,21 +591,21 @@ fn one_future_tag(msg: &'static str, sig: &'static str, at: f64) -> Loop {
         "{msg} tag +1000 s at {at}: range_rejected {} out_of_order {}, INS cycles {} → {}, ADC samples {} → {}, updates {u0} → {}, phase {:?}, resets {:?}",
         c1.range_rejected,
         c1.out_of_order,
-        c0.ins_cycles,
-        c1.ins_cycles,
-        c0.adc_samples,
-        c1.adc_samples,
+        c0.samples[Sensor::Ins],
+        c1.samples[Sensor::Ins],
+        c0.samples[Sensor::Adc],
+        c1.samples[Sensor::Adc],
         st.updates,
         st.phase,
         st.resets
     );
     assert!(done.get());
     assert!(
-        c1.ins_cycles - c0.ins_cycles > 50 * 150,
+        c1.samples[Sensor::Ins] - c0.samples[Sensor::Ins] > 50 * 150,
         "INS cycles stopped"
     );
     assert!(
-        c1.adc_samples - c0.adc_samples > 20 * 150,
+        c1.samples[Sensor::Adc] - c0.samples[Sensor::Adc] > 20 * 150,
         "air data stopped"
     );
     assert!(st.updates > u0 + 3 * 20 * 150, "fusion stopped");
@@ -619,7 +641,7 @@ fn a_silent_ins_is_reported_and_taken_back() {
     };
     l.run_until(g0 + 0.5, &mut inj, &mut |_| {});
     let st = l.engine.status();
-    assert!(!st.health.ins_ok);
+    assert!(!st.health.ok[Sensor::Ins]);
     assert_eq!(st.phase, Phase::Fault);
     l.run_until(g1 + 1.0, &mut inj, &mut |_| {});
     let st = l.engine.status();
@@ -627,7 +649,7 @@ fn a_silent_ins_is_reported_and_taken_back() {
         "after INS gap: {:?} {:?} range_rejected {}",
         st.phase, st.resets, st.counters.range_rejected
     );
-    assert!(st.health.ins_ok);
+    assert!(st.health.ok[Sensor::Ins]);
     assert_ne!(st.phase, Phase::Fault);
     assert_eq!(st.counters.range_rejected, 1);
     l.run(&mut inj, &mut |_| {});

@@ -10,7 +10,7 @@ mod common;
 
 use adins::can::frame::Frame;
 use adins::engine::Engine;
-use adins::engine::config::Source;
+use adins::wire::Sensor;
 use common::daemon::{
     Buses, Candump, Cycles, FrameSender, GatewayDaemon, TestDir, counter, frames_accounted, iface,
     load_config, n, write_config,
@@ -67,8 +67,8 @@ fn report(test: &str, s: &serde_json::Value) {
 }
 
 /// Messages of source `s`'s cycle in the engine's configuration.
-fn cfg_msgs(e: &Engine, s: Source) -> u64 {
-    e.config().compiled[s as usize].messages.len() as u64
+fn cfg_msgs(e: &Engine, s: Sensor) -> u64 {
+    e.config().compiled[s].messages.len() as u64
 }
 
 #[test]
@@ -96,18 +96,18 @@ fn test_cycles_are_accepted_by_the_engine() {
         }
     }
     let c = e.counters();
-    assert_eq!(c.ins_cycles, 150, "{c:?}");
-    assert_eq!(c.adc_samples, 150, "{c:?}");
-    assert_eq!(c.fv_samples, 30, "{c:?}");
+    assert_eq!(c.samples[Sensor::Ins], 150, "{c:?}");
+    assert_eq!(c.samples[Sensor::Adc], 150, "{c:?}");
+    assert_eq!(c.samples[Sensor::FluxValve], 30, "{c:?}");
     let per_cycle = (ins.len() + adc.len()) as u64;
     assert_eq!(c.frames_in, 150 * per_cycle + 30 * fv.len() as u64);
     // Every frame of a cycle is used, except messages that only carry copies of fields at
     // standard resolution (INS_ATT, INS_ACC_XY): the gateway needs none of their signals.
-    let cycle_messages = |s: Source| cfg_msgs(&e, s);
-    let used_per_cycle = cycle_messages(Source::Ins) + cycle_messages(Source::Adc);
+    let cycle_messages = |s: Sensor| cfg_msgs(&e, s);
+    let used_per_cycle = cycle_messages(Sensor::Ins) + cycle_messages(Sensor::Adc);
     assert_eq!(
         c.frames_used,
-        150 * used_per_cycle + 30 * cycle_messages(Source::FluxValve),
+        150 * used_per_cycle + 30 * cycle_messages(Sensor::FluxValve),
         "{c:?}"
     );
     assert_eq!(c.frames_used + c.frames_unmapped, c.frames_in, "{c:?}");

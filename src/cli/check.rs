@@ -9,7 +9,7 @@
 use crate::codec::catalog::Catalog;
 use crate::config::ConfigSource;
 use crate::config::search::{FileArg, Found, Kind, Layer, SearchPath};
-use crate::engine::config::{ClockSource, GatewayConfig, SOURCES};
+use crate::engine::config::{ClockSource, GatewayConfig};
 use crate::wire::{CompiledGroup, Group, Term};
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -171,7 +171,7 @@ pub fn report(cfg: &GatewayConfig) -> String {
             "open loop"
         }
     );
-    for (s, src) in SOURCES.iter().zip(&cfg.compiled) {
+    for (s, src) in cfg.compiled.iter() {
         let how = if let Some(e) = src.end {
             format!(
                 "a cycle ends at {} (slower fields held)",
@@ -223,7 +223,7 @@ pub fn report(cfg: &GatewayConfig) -> String {
                 out,
                 "  copies (sent by the device, not needed by the gateway):"
             );
-            for (spec, terms) in s.group().specs().iter().zip(&src.copies) {
+            for (spec, terms) in s.specs().iter().zip(&src.copies) {
                 for t in terms {
                     row(&mut out, c, spec.name, t, &rate_of(c, t, "every cycle"));
                 }
@@ -274,7 +274,7 @@ pub fn report(cfg: &GatewayConfig) -> String {
 fn sent(g: &CompiledGroup, rate: &str) -> String {
     if g.is_empty() {
         match g.group {
-            Group::Reset | Group::Drift => "not mapped: open loop".to_string(),
+            Group::Command(_) => "not mapped: open loop".to_string(),
             _ => "not mapped: not sent".to_string(),
         }
     } else {

@@ -21,6 +21,7 @@ use crate::engine::{Engine, RxTime};
 use crate::nav::navigator::Aid;
 use crate::nav::state::{N, NAMES, UNITS};
 use crate::replay::Observer;
+use crate::wire::Sensor;
 use anyhow::{Context, Result, bail};
 use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -212,7 +213,7 @@ impl StatesCsv {
 
     fn row(&mut self, e: &Engine) -> Result<()> {
         let c = e.counters();
-        if c.ins_cycles == 0 {
+        if c.samples[Sensor::Ins] == 0 {
             return Ok(());
         }
         if c.restarts != self.restarts {

@@ -118,9 +118,7 @@ pub fn run(args: RigArgs) -> Result<std::process::ExitCode> {
     }
     let bus = &cfg.file.bus;
     let buses = RigBuses {
-        ins: bus.ins.clone(),
-        adc: bus.adc.clone(),
-        flux_valve: bus.flux_valve.clone(),
+        devices: crate::wire::PerSensor::from_fn(|s| bus.sensor(s).to_string()),
         commands: bus.tx.clone(),
     };
     let drive = RigDrive {
@@ -132,7 +130,7 @@ pub fn run(args: RigArgs) -> Result<std::process::ExitCode> {
         .enable_all()
         .build()
         .context("tokio runtime")?;
-    tracing::info!(scenario = %args.scenario, speed = args.speed, ins = %buses.ins, adc = %buses.adc, flux_valve = %buses.flux_valve, commands = %buses.commands, "rig started");
+    tracing::info!(scenario = %args.scenario, speed = args.speed, devices = %buses.devices.iter().map(|(s, b)| format!("{}={b}", s.key())).collect::<Vec<_>>().join(" "), commands = %buses.commands, "rig started");
     let n =
         rt.block_on(async { rig::serve(&mut rig, &buses, &drive, control::signals()?).await })?;
     let s = rig.summary();

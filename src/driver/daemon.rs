@@ -31,6 +31,7 @@ use crate::can::candump::{Direction, Timestamp};
 use crate::can::frame::{CanId, Frame};
 use crate::can::socket;
 use crate::engine::{Engine, Phase, RxTime};
+use crate::wire::Sensor;
 use anyhow::{Result, bail};
 use std::collections::VecDeque;
 use std::net::SocketAddr;
@@ -265,9 +266,12 @@ impl Daemon {
             self.engine_time.record(socket::realtime_now() - start);
         }
         for (last, (a, b)) in self.last_sample_rx.iter_mut().zip([
-            (after.ins_cycles, before.ins_cycles),
-            (after.adc_samples, before.adc_samples),
-            (after.fv_samples, before.fv_samples),
+            (after.samples[Sensor::Ins], before.samples[Sensor::Ins]),
+            (after.samples[Sensor::Adc], before.samples[Sensor::Adc]),
+            (
+                after.samples[Sensor::FluxValve],
+                before.samples[Sensor::FluxValve],
+            ),
         ]) {
             if a != b {
                 *last = Some(t);
@@ -433,9 +437,9 @@ impl Daemon {
                 c.frames_malformed,
                 c.frames_error,
                 c.frames_out,
-                c.ins_cycles,
-                c.adc_samples,
-                c.fv_samples,
+                c.samples[Sensor::Ins],
+                c.samples[Sensor::Adc],
+                c.samples[Sensor::FluxValve],
                 totals.socket_overflow_drops,
                 totals.rx_dropped,
                 self.engine.phase()
@@ -444,17 +448,17 @@ impl Daemon {
         let summary = format!(
             "{}; INS {}, ADC {}, FV {}; {} frames in, {} out",
             self.engine.phase(),
-            if self.engine.health().ins_ok {
+            if self.engine.health().ok[Sensor::Ins] {
                 "ok"
             } else {
                 "silent"
             },
-            if self.engine.health().adc_ok {
+            if self.engine.health().ok[Sensor::Adc] {
                 "ok"
             } else {
                 "silent"
             },
-            if self.engine.health().fv_ok {
+            if self.engine.health().ok[Sensor::FluxValve] {
                 "ok"
             } else {
                 "silent"

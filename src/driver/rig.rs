@@ -5,7 +5,8 @@
 
 use super::control::{Control, ControlRx};
 use crate::can::socket::{CanLink, LinkOptions, RawFrameError, Received};
-use crate::rig::{Device, Rig};
+use crate::rig::Rig;
+use crate::wire::PerSensor;
 use anyhow::{Context as _, Result};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
@@ -13,9 +14,8 @@ use std::time::{Duration, Instant};
 /// Where each device sends and where the gateway's commands come from.
 #[derive(Debug, Clone)]
 pub struct RigBuses {
-    pub ins: String,
-    pub adc: String,
-    pub flux_valve: String,
+    /// Each sensor's device's bus (`bus.<sensor>`).
+    pub devices: PerSensor<String>,
     /// The gateway's transmit bus.
     pub commands: String,
 }
@@ -62,7 +62,7 @@ pub async fn serve(
     mut control: ControlRx,
 ) -> Result<RigDriverCounts> {
     let mut links: BTreeMap<String, CanLink> = BTreeMap::new();
-    for name in [&buses.ins, &buses.adc, &buses.flux_valve] {
+    for name in buses.devices.values() {
         if !links.contains_key(name.as_str()) {
             let opts = LinkOptions {
                 receive: false,
@@ -74,11 +74,6 @@ pub async fn serve(
     }
     let rx = CanLink::open(&buses.commands, LinkOptions::default())
         .with_context(|| format!("opening {}", buses.commands))?;
-    let device_bus = |d: Device| match d {
-        Device::Ins => buses.ins.as_str(),
-        Device::Adc => buses.adc.as_str(),
-        Device::FluxValve => buses.flux_valve.as_str(),
-    };
     let mut n = RigDriverCounts::default();
     let start = Instant::now();
     let end_t = drive.duration.unwrap_or(f64::INFINITY);
@@ -97,7 +92,7 @@ pub async fn serve(
                     }
                 }
             }
-            let name = device_bus(dev);
+            let name = buses.devices[dev].as_str();
             match links[name].send(&frame).await {
                 Ok(()) => *n.frames_sent.entry(name.to_string()).or_default() += 1,
                 Err(e) => {

@@ -9,7 +9,7 @@ use crate::nav::aid::air_data::AirAngles;
 use crate::nav::navigator::{ErrorModel, Mode};
 use crate::nav::params::{ErrorSources, WindModelId};
 use crate::wire::compile::Required;
-use crate::wire::{self, CompiledGroup, CompiledSource, Group};
+use crate::wire::{self, Command, CompiledGroup, CompiledSource, Group, Output, PerSensor, Sensor};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -35,6 +35,17 @@ pub struct GatewayFile {
     pub flux_valve: SourceFile,
 }
 
+impl GatewayFile {
+    /// The table of sensor `s` (`[ins]`, `[adc]`, `[flux_valve]`).
+    pub fn sensor(&self, s: Sensor) -> &SourceFile {
+        match s {
+            Sensor::Ins => &self.ins,
+            Sensor::Adc => &self.adc,
+            Sensor::FluxValve => &self.flux_valve,
+        }
+    }
+}
+
 /// Where the daemon and the rig meet the CAN buses (drivers only; the engine never reads it).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,6 +58,17 @@ pub struct Bus {
     pub ins: String,
     pub adc: String,
     pub flux_valve: String,
+}
+
+impl Bus {
+    /// The interface the rig's device for sensor `s` sends on (`bus.<sensor>`).
+    pub fn sensor(&self, s: Sensor) -> &str {
+        match s {
+            Sensor::Ins => &self.ins,
+            Sensor::Adc => &self.adc,
+            Sensor::FluxValve => &self.flux_valve,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -125,6 +147,28 @@ pub struct Outputs {
     pub status: FieldMap,
 }
 
+impl Outputs {
+    /// How often output `o` is sent (`outputs.<name>_rate_hz`).
+    pub fn rate_hz(&self, o: Output) -> f64 {
+        match o {
+            Output::Nav => self.nav_rate_hz,
+            Output::Wind => self.wind_rate_hz,
+            Output::Sigma => self.sigma_rate_hz,
+            Output::Status => self.status_rate_hz,
+        }
+    }
+
+    /// The fields of output `o` (`[outputs.<name>]`).
+    pub fn map(&self, o: Output) -> &FieldMap {
+        match o {
+            Output::Nav => &self.nav,
+            Output::Wind => &self.wind,
+            Output::Sigma => &self.sigma,
+            Output::Status => &self.status,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Commands {
@@ -134,6 +178,16 @@ pub struct Commands {
     /// Gyro drift compensation (absolute).
     #[serde(default)]
     pub drift: FieldMap,
+}
+
+impl Commands {
+    /// The fields of command `c` (`[commands.<name>]`).
+    pub fn map(&self, c: Command) -> &FieldMap {
+        match c {
+            Command::Reset => &self.reset,
+            Command::Drift => &self.drift,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -160,35 +214,6 @@ pub struct SourceFile {
     pub baro_damped: bool,
 }
 
-/// The sensors the engine assembles samples from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Source {
-    Ins = 0,
-    Adc = 1,
-    FluxValve = 2,
-}
-
-pub const SOURCES: [Source; 3] = [Source::Ins, Source::Adc, Source::FluxValve];
-
-impl Source {
-    pub fn key(self) -> &'static str {
-        match self {
-            Source::Ins => "ins",
-            Source::Adc => "adc",
-            Source::FluxValve => "flux_valve",
-        }
-    }
-
-    pub fn group(self) -> Group {
-        Group::SOURCES[self as usize]
-    }
-
-    /// The source's field names, in the order the engine reads them.
-    pub fn fields(self) -> Vec<&'static str> {
-        self.group().specs().iter().map(|s| s.name).collect()
-    }
-}
-
 /// The validated configuration, resolved against the catalog.
 #[derive(Debug, Clone)]
 pub struct GatewayConfig {
@@ -197,11 +222,12 @@ pub struct GatewayConfig {
     pub file: GatewayFile,
     pub sources: ErrorSources,
     pub catalog: Catalog,
-    pub compiled: [CompiledSource; 3],
-    /// Outputs in [`Group::OUTPUTS`] order (empty groups are not sent).
-    pub outputs: [CompiledGroup; 4],
-    /// The reset set and the drift compensation (empty in open loop).
-    pub commands: [CompiledGroup; 2],
+    pub compiled: PerSensor<CompiledSource>,
+    /// Outputs in [`Output::ALL`] order (empty groups are not sent).
+    pub outputs: [CompiledGroup; Output::N],
+    /// Commands in [`Command::ALL`] order: the reset set and the drift compensation (empty in
+    /// open loop).
+    pub commands: [CompiledGroup; Command::N],
 }
 
 impl GatewayConfig {
@@ -225,29 +251,17 @@ impl GatewayConfig {
             .map_err(|e| src.error("nav_config", format!("{}: {}", e.file, e.reason)))?;
         let sources = ErrorSources::from_source(&nav)?;
         let fb = file.filter.feedback;
-        let compile_one = |s: Source, sf: &SourceFile| {
-            compile_source(&catalog, s, sf, &file.clock, fb).map_err(|e| src.invalid(e))
-        };
-        let compiled = [
-            compile_one(Source::Ins, &file.ins)?,
-            compile_one(Source::Adc, &file.adc)?,
-            compile_one(Source::FluxValve, &file.flux_valve)?,
-        ];
-        let o = &file.outputs;
+        let compiled = try_per_sensor(|s| {
+            compile_source(&catalog, s, file.sensor(s), &file.clock, fb).map_err(|e| src.invalid(e))
+        })?;
         let out = |g: Group, m: &FieldMap| {
             wire::compile::group(&catalog, g, g.key(), m, Required::ByNeed { feedback: fb })
                 .map_err(|e| src.invalid(e))
         };
-        let outputs = [
-            out(Group::Nav, &o.nav)?,
-            out(Group::Wind, &o.wind)?,
-            out(Group::Sigma, &o.sigma)?,
-            out(Group::Status, &o.status)?,
-        ];
-        let commands = [
-            out(Group::Reset, &file.commands.reset)?,
-            out(Group::Drift, &file.commands.drift)?,
-        ];
+        let outputs = try_array(Output::ALL, |o| out(Group::Output(o), file.outputs.map(o)))?;
+        let commands = try_array(Command::ALL, |c| {
+            out(Group::Command(c), file.commands.map(c))
+        })?;
         let cfg = Self {
             source,
             file,
@@ -292,19 +306,19 @@ impl GatewayConfig {
     /// A message is read from one source or sent by the gateway, never both.
     fn check_roles(&self) -> Result<(), ConfigError> {
         let own = self.own_messages();
-        for (s, c) in SOURCES.iter().zip(&self.compiled) {
+        for (s, c) in self.compiled.iter() {
             for m in &c.messages {
                 let name = &self.catalog.messages()[m.0 as usize].name;
                 if own.contains(m) {
                     return Err(self.error(
-                        s.group().key(),
+                        s.fields_key(),
                         format!("message {name} is also one the gateway sends (outputs/commands)"),
                     ));
                 }
-                for (t, d) in SOURCES.iter().zip(&self.compiled).skip(*s as usize + 1) {
+                for (t, d) in self.compiled.iter().skip(s.index() + 1) {
                     if d.messages.contains(m) {
                         return Err(self.error(
-                            t.group().key(),
+                            t.fields_key(),
                             format!("message {name} is already mapped to {}", s.key()),
                         ));
                     }
@@ -312,7 +326,7 @@ impl GatewayConfig {
             }
         }
         // The INS collects a reset set component by component: each must travel in one frame.
-        let reset = &self.commands[0];
+        let reset = &self.commands[Command::Reset.index()];
         for (spec, terms) in reset.group.specs().iter().zip(&reset.fields) {
             if spec.combine == wire::Combine::Sum
                 && terms.iter().any(|t| t.message != terms[0].message)
@@ -375,30 +389,29 @@ fn validate(f: &GatewayFile) -> Result<(), Invalid> {
         ("outputs.wind_rate_hz", f.outputs.wind_rate_hz),
         ("outputs.sigma_rate_hz", f.outputs.sigma_rate_hz),
         ("outputs.status_rate_hz", f.outputs.status_rate_hz),
-        ("ins.timeout_s", f.ins.timeout_s),
-        ("adc.timeout_s", f.adc.timeout_s),
-        ("flux_valve.timeout_s", f.flux_valve.timeout_s),
     ] {
         positive(k, v)?;
+    }
+    for s in Sensor::ALL {
+        positive(&format!("{}.timeout_s", s.key()), f.sensor(s).timeout_s)?;
     }
     if f.bus.rx.is_empty() {
         return Err(Invalid::new("bus.rx", "needs at least one interface"));
     }
-    for (k, name) in [
-        ("bus.tx", &f.bus.tx),
-        ("bus.ins", &f.bus.ins),
-        ("bus.adc", &f.bus.adc),
-        ("bus.flux_valve", &f.bus.flux_valve),
-    ]
-    .into_iter()
-    .map(|(k, n)| (k.to_string(), n))
-    .chain(
-        f.bus
-            .rx
-            .iter()
-            .enumerate()
-            .map(|(i, n)| (format!("bus.rx[{i}]"), n)),
-    ) {
+    for (k, name) in std::iter::once(("bus.tx".to_string(), f.bus.tx.as_str()))
+        .chain(
+            Sensor::ALL
+                .into_iter()
+                .map(|s| (format!("bus.{}", s.key()), f.bus.sensor(s))),
+        )
+        .chain(
+            f.bus
+                .rx
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (format!("bus.rx[{i}]"), n.as_str())),
+        )
+    {
         if name.is_empty() || name.len() > 15 || name.contains(['/', ' ']) {
             return Err(Invalid::new(
                 k,
@@ -419,14 +432,14 @@ fn validate(f: &GatewayFile) -> Result<(), Invalid> {
 
 fn compile_source(
     catalog: &Catalog,
-    s: Source,
+    s: Sensor,
     sf: &SourceFile,
     clock: &Clock,
     feedback: bool,
 ) -> Result<CompiledSource, Invalid> {
     let key = s.key();
-    let g = s.group();
-    if sf.baro_damped && s != Source::Ins {
+    let g = Group::Sensor(s);
+    if sf.baro_damped && s != Sensor::Ins {
         return Err(Invalid::new(
             format!("{key}.baro_damped"),
             "only the INS has a vertical channel to damp",
@@ -525,4 +538,23 @@ fn compile_source(
         period_s: sf.period_s,
         copies: copies.fields,
     })
+}
+
+/// Builds one value per sensor, stopping at the first error.
+fn try_per_sensor<T, E>(mut f: impl FnMut(Sensor) -> Result<T, E>) -> Result<PerSensor<T>, E> {
+    Ok(PerSensor(try_array(Sensor::ALL, &mut f)?))
+}
+
+/// `f` of every item, in order, stopping at the first error.
+fn try_array<K: Copy, T, E, const N: usize>(
+    keys: [K; N],
+    mut f: impl FnMut(K) -> Result<T, E>,
+) -> Result<[T; N], E> {
+    let mut out: Vec<T> = Vec::with_capacity(N);
+    for k in keys {
+        out.push(f(k)?);
+    }
+    Ok(out
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("one value per key")))
 }

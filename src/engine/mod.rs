@@ -38,7 +38,7 @@ pub use status::{Counters, Health, Solution, Status};
 pub use time::{RxTime, SourceTime};
 
 use assembly::{Assembler, Step};
-use config::{GatewayConfig, SOURCES, Source};
+use config::GatewayConfig;
 use outputs::{Outbox, StatusValues};
 use phase::{CoarseAlignment, Situation};
 use resets::{InFlight, ResetTracker, Timeout};
@@ -55,6 +55,7 @@ use crate::nav::navigator::{self, Aid, Navigator, NavigatorConfig};
 use crate::nav::params::si;
 use crate::nav::sensors::{FluxValveSample, InsSample, wrap_pi};
 use crate::nav::state::*;
+use crate::wire::{Command, Output, PerSensor, Sensor};
 use nalgebra::Vector3;
 
 /// Status periods a receive-clock jump may span before the heartbeat skips instead of catching
@@ -64,17 +65,17 @@ pub const MAX_CATCH_UP: f64 = 10.0;
 pub struct Engine {
     cfg: GatewayConfig,
     nav: Navigator,
-    asm: [Assembler; 3],
-    /// Source and position of each catalog message (by index), or none.
-    routes: Vec<Option<(Source, u8)>>,
+    asm: PerSensor<Assembler>,
+    /// Sensor and position of each catalog message (by index), or none.
+    routes: Vec<Option<(Sensor, u8)>>,
     /// Messages the gateway itself sends: received, they are another node's (ID conflict).
     own: Vec<bool>,
     slots: Vec<f64>,
     ins: InsSource,
     adc: AirDataSource,
     fv: FluxValveSource,
-    adc_ok: bool,
-    fv_ok: bool,
+    /// Whether each sensor is alive (the INS's is its source's own, [`InsSource::ok`]).
+    ok: PerSensor<bool>,
     align: CoarseAlignment,
     phase: Phase,
     resets: ResetTracker,
@@ -115,13 +116,13 @@ impl Engine {
         };
         let mut nav = Navigator::new(&cfg.sources, nav_cfg);
         nav.set_aiding(false);
-        let asm = SOURCES.map(|s| Assembler::new(&cfg.compiled[s as usize]));
+        let asm = PerSensor::from_fn(|s| Assembler::new(&cfg.compiled[s]));
         let n = cfg.catalog.messages().len();
         let mut routes = vec![None; n];
         // The configuration maps each message to at most one source and none to both a
         // source and the gateway's own frames (GatewayConfig::check_roles).
-        for s in SOURCES {
-            for (pos, m) in cfg.compiled[s as usize].messages.iter().enumerate() {
+        for (s, c) in cfg.compiled.iter() {
+            for (pos, m) in c.messages.iter().enumerate() {
                 routes[m.0 as usize] = Some((s, pos as u8));
             }
         }
@@ -138,10 +139,9 @@ impl Engine {
             own,
             slots,
             ins: InsSource::default(),
-            adc: AirDataSource::new(cfg.compiled[Source::Adc as usize].fields.mapped_bits()),
+            adc: AirDataSource::new(cfg.compiled[Sensor::Adc].fields.mapped_bits()),
             fv: FluxValveSource::default(),
-            adc_ok: false,
-            fv_ok: false,
+            ok: PerSensor::default(),
             align: CoarseAlignment::default(),
             phase: Phase::Init,
             resets: ResetTracker::new(),
@@ -204,14 +204,21 @@ impl Engine {
     }
 
     pub fn health(&self) -> Health {
+        let mut ok = self.ok;
+        ok[Sensor::Ins] = self.ins.ok;
         Health {
-            ins_ok: self.ins.ok,
-            adc_ok: self.adc_ok,
-            fv_ok: self.fv_ok,
-            last_ins_t: self.ins.last_t.map(SourceTime::secs),
-            last_adc_t: self.adc.clock.last.map(SourceTime::secs),
-            last_fv_t: self.fv.clock.last.map(SourceTime::secs),
+            ok,
+            last_t: PerSensor::from_fn(|s| self.last_sample_t(s).map(SourceTime::secs)),
             last_ins_rx: self.ins.last_rx.map(RxTime::secs),
+        }
+    }
+
+    /// The source time of sensor `s`'s last accepted sample.
+    fn last_sample_t(&self, s: Sensor) -> Option<SourceTime> {
+        match s {
+            Sensor::Ins => self.ins.last_t,
+            Sensor::Adc => self.adc.clock.last,
+            Sensor::FluxValve => self.fv.clock.last,
         }
     }
 
@@ -390,36 +397,36 @@ impl Engine {
             self.counters.frames_unmapped += 1;
             return;
         };
-        let step =
-            self.asm[src as usize].on_message(usize::from(pos), &self.slots, &report, t_rx.secs());
+        let step = self.asm[src].on_message(usize::from(pos), &self.slots, &report, t_rx.secs());
         match step {
             Step::Orphan => self.counters.frames_orphan += 1,
             Step::Duplicate => self.counters.frames_duplicate += 1,
             Step::Stored => self.counters.frames_used += 1,
             Step::Complete { t, unusable, .. } => {
-                let values = *self.asm[src as usize].values();
+                let values = *self.asm[src].values();
                 self.counters.frames_used += 1;
-                self.counters.incomplete_cycles =
-                    self.asm.iter().map(|a| a.counters.incomplete_cycles).sum();
-                self.counters.tag_wraps = self.asm.iter().map(|a| a.counters.tag_wraps).sum();
+                self.counters.incomplete_cycles = self
+                    .asm
+                    .values()
+                    .map(|a| a.counters.incomplete_cycles)
+                    .sum();
+                self.counters.tag_wraps = self.asm.values().map(|a| a.counters.tag_wraps).sum();
                 let t = SourceTime(t);
                 match src {
-                    Source::Ins => self.on_ins(t, t_rx, &values, unusable),
-                    Source::Adc => self.on_adc(t, &values, unusable),
-                    Source::FluxValve => self.on_flux_valve(t, &values, unusable),
+                    Sensor::Ins => self.on_ins(t, t_rx, &values, unusable),
+                    Sensor::Adc => self.on_adc(t, &values, unusable),
+                    Sensor::FluxValve => self.on_flux_valve(t, &values, unusable),
                 }
             }
         }
     }
 
-    fn reject(&mut self, src: Source, r: Rejection) {
+    fn reject(&mut self, src: Sensor, r: Rejection) {
         let c = &mut self.counters;
-        match (r, src) {
-            (Rejection::Unusable, Source::Ins) => c.ins_rejected += 1,
-            (Rejection::Unusable, Source::Adc) => c.adc_rejected += 1,
-            (Rejection::Unusable, Source::FluxValve) => c.fv_rejected += 1,
-            (Rejection::Range, _) => c.range_rejected += 1,
-            (Rejection::OutOfOrder, _) => c.out_of_order += 1,
+        match r {
+            Rejection::Unusable => c.rejected[src] += 1,
+            Rejection::Range => c.range_rejected += 1,
+            Rejection::OutOfOrder => c.out_of_order += 1,
         }
     }
 
@@ -432,14 +439,14 @@ impl Engine {
     ) {
         let cycle = match self.ins.cycle(t, t_rx, v, unusable) {
             Ok(c) => c,
-            Err(r) => return self.reject(Source::Ins, r),
+            Err(r) => return self.reject(Sensor::Ins, r),
         };
         if cycle.placed == Placed::Restart {
             self.restart();
         }
-        self.counters.ins_cycles += 1;
+        self.counters.samples[Sensor::Ins] += 1;
         self.now = t;
-        let timeout = self.cfg.compiled[Source::Ins as usize].timeout_s;
+        let timeout = self.cfg.compiled[Sensor::Ins].timeout_s;
         self.rx_timers.set(RxTimer::InsSilence, t_rx + timeout);
         self.rx_timers.stop(RxTimer::SilentStatus);
         if let Some(seq) = cycle.ack
@@ -464,15 +471,18 @@ impl Engine {
     }
 
     fn update_health(&mut self, t: SourceTime) {
-        let timeout = |src: Source| self.cfg.compiled[src as usize].timeout_s;
-        self.adc_ok = self.adc.clock.fresh(t, timeout(Source::Adc));
-        self.fv_ok = self.fv.clock.fresh(t, timeout(Source::FluxValve));
+        // The INS's health is its silence timer's (receive clock); the aiding sensors' is the
+        // age of their last sample at this cycle.
+        for s in Sensor::ALL.into_iter().filter(|&s| s != Sensor::Ins) {
+            let timeout = self.cfg.compiled[s].timeout_s;
+            self.ok[s] = self.last_sample_t(s).is_some_and(|l| t - l <= timeout);
+        }
         let p = self.nav.covariance();
         let tilt = p[(PHI_ID, PHI_ID)].max(p[(PHI_ID + 1, PHI_ID + 1)]).sqrt();
         self.phase = self.phase.after_ins_cycle(&Situation {
             aligned: self.aligned(),
             ins_not_acking: self.resets.ins_not_acking,
-            adc_ok: self.adc_ok,
+            adc_ok: self.ok[Sensor::Adc],
             level_sigma_below_1_arcmin: tilt < si::arcmin(1.0),
         });
     }
@@ -485,10 +495,10 @@ impl Engine {
     fn on_adc(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
         match self.adc.sample(t, v, unusable, self.ins.alive_t()) {
             Ok(a) => {
-                self.counters.adc_samples += 1;
+                self.counters.samples[Sensor::Adc] += 1;
                 self.nav.on_air_data(a);
             }
-            Err(r) => self.reject(Source::Adc, r),
+            Err(r) => self.reject(Sensor::Adc, r),
         }
     }
 
@@ -505,18 +515,17 @@ impl Engine {
         self.align_pending = None;
         self.timers = SourceTimers::new();
         self.last_ins = None;
-        self.adc = AirDataSource::new(self.cfg.compiled[Source::Adc as usize].fields.mapped_bits());
+        self.adc = AirDataSource::new(self.cfg.compiled[Sensor::Adc].fields.mapped_bits());
         self.fv = FluxValveSource::default();
-        self.adc_ok = false;
-        self.fv_ok = false;
+        self.ok = PerSensor::default();
     }
 
     fn on_flux_valve(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
         let f = match self.fv.sample(t, v, unusable, self.ins.alive_t()) {
             Ok(f) => f,
-            Err(r) => return self.reject(Source::FluxValve, r),
+            Err(r) => return self.reject(Sensor::FluxValve, r),
         };
-        self.counters.fv_samples += 1;
+        self.counters.samples[Sensor::FluxValve] += 1;
         if self.aligned() {
             self.nav.on_flux_valve(f);
         } else {
@@ -539,7 +548,7 @@ impl Engine {
             dphi: Vector3::new(0.0, 0.0, mean),
             ..Reset::default()
         };
-        if self.cfg.commands[0].is_empty() {
+        if self.cfg.commands[Command::Reset.index()].is_empty() {
             // An INS that takes no commands keeps its azimuth error: the filter starts from it,
             // with the covariance the flux valve's error model leaves (set first: it rewrites
             // φ_U's estimate as the alignment's own error).
@@ -615,42 +624,31 @@ impl Engine {
     }
 
     fn emit_outputs(&mut self, now: SourceTime) {
-        let o = &self.cfg.file.outputs;
-        let periods = [
-            1.0 / o.nav_rate_hz,
-            1.0 / o.wind_rate_hz,
-            1.0 / o.sigma_rate_hz,
-        ];
+        for o in Output::ALL {
+            let period = 1.0 / self.cfg.file.outputs.rate_hz(o);
+            if self.timers.periodic(SourceTimer::Output(o), now, period) {
+                self.emit(o);
+            }
+        }
+    }
+
+    /// The frames of output `o`, now.
+    fn emit(&mut self, o: Output) {
         let (c, t) = (&self.cfg.catalog, self.rx_now);
-        if self
-            .timers
-            .periodic(SourceTimer::NavOutput, now, periods[0])
-            && let Some(s) = self.last_ins
-        {
-            let corrected = self.nav.corrected(&s);
-            self.writers.nav(c, &corrected, t, &mut self.outbox);
-        }
-        if self
-            .timers
-            .periodic(SourceTimer::WindOutput, now, periods[1])
-        {
-            self.writers
-                .wind(c, self.nav.estimate(), t, &mut self.outbox);
-        }
-        if self
-            .timers
-            .periodic(SourceTimer::SigmaOutput, now, periods[2])
-        {
-            let lat = self.last_ins.map_or(0.0, |s| s.lat);
-            let h = self.last_ins.map_or(0.0, |s| s.h);
-            self.writers
-                .sigma(c, self.nav.covariance(), lat, h, t, &mut self.outbox);
-        }
-        if self
-            .timers
-            .periodic(SourceTimer::Status, now, self.status_period())
-        {
-            self.emit_status();
+        let w = &mut self.writers;
+        match o {
+            Output::Nav => {
+                if let Some(s) = self.last_ins {
+                    w.nav(c, &self.nav.corrected(&s), t, &mut self.outbox);
+                }
+            }
+            Output::Wind => w.wind(c, self.nav.estimate(), t, &mut self.outbox),
+            Output::Sigma => {
+                let lat = self.last_ins.map_or(0.0, |s| s.lat);
+                let h = self.last_ins.map_or(0.0, |s| s.h);
+                w.sigma(c, self.nav.covariance(), lat, h, t, &mut self.outbox);
+            }
+            Output::Status => self.emit_status(),
         }
     }
 
@@ -659,9 +657,7 @@ impl Engine {
         let nc = self.nav.counters();
         let v = StatusValues {
             phase: self.phase as u8,
-            adc_ok: self.adc_ok,
-            ins_ok: self.ins.ok,
-            fv_ok: self.fv_ok,
+            ok: self.health().ok,
             heartbeat: self.heartbeat,
             fused: nc.updates,
             rejected: nc.rejections,

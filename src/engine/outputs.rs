@@ -11,8 +11,8 @@ use crate::codec::catalog::{Catalog, MsgIndex};
 use crate::nav::feedback::Reset;
 use crate::nav::sensors::{InsSample, wrap_pi};
 use crate::nav::state::*;
-use crate::wire::GroupWriter;
-use crate::wire::fields::{nav, reset, sigma, status, wind};
+use crate::wire::fields::{self, nav, reset, sigma, status, wind};
+use crate::wire::{Command, GroupWriter, Output, PerSensor};
 use std::collections::VecDeque;
 
 /// Frames waiting for the driver, stamped with the receive time of what caused them.
@@ -72,22 +72,20 @@ pub fn reset_component(r: &Reset, i: usize) -> f64 {
 #[derive(Debug, Clone, Copy)]
 pub struct StatusValues {
     pub phase: u8,
-    pub adc_ok: bool,
-    pub ins_ok: bool,
-    pub fv_ok: bool,
+    /// Each sensor alive (`outputs.status.<short>_ok`).
+    pub ok: PerSensor<bool>,
     pub heartbeat: u64,
     pub fused: u64,
     pub rejected: u64,
 }
 
+/// One writer per output and per command, indexed by [`Output`] and [`Command`].
 #[derive(Debug, Clone)]
 pub struct Writers {
-    nav: GroupWriter,
-    wind: GroupWriter,
-    sigma: GroupWriter,
-    status: GroupWriter,
-    reset: GroupWriter,
-    drift: GroupWriter,
+    outputs: [GroupWriter; Output::N],
+    commands: [GroupWriter; Command::N],
+    /// Each sensor's alive flag's position in the status output.
+    status_ok: PerSensor<Option<usize>>,
 }
 
 /// Every frame of `w`, into `out`.
@@ -101,41 +99,40 @@ fn all(w: &mut GroupWriter, c: &Catalog, t: RxTime, out: &mut Outbox) {
 impl Writers {
     pub fn new(cfg: &GatewayConfig) -> Self {
         let c = &cfg.catalog;
-        let [n, w, s, st] = &cfg.outputs;
-        let [r, d] = &cfg.commands;
         Self {
-            nav: GroupWriter::new(c, n, None),
-            wind: GroupWriter::new(c, w, None),
-            sigma: GroupWriter::new(c, s, None),
-            status: GroupWriter::new(c, st, None),
-            reset: GroupWriter::new(c, r, None),
-            drift: GroupWriter::new(c, d, None),
+            outputs: std::array::from_fn(|i| GroupWriter::new(c, &cfg.outputs[i], None)),
+            commands: std::array::from_fn(|i| GroupWriter::new(c, &cfg.commands[i], None)),
+            status_ok: PerSensor::from_fn(|s| {
+                fields::STATUS.iter().position(|f| f.name == s.info().ok)
+            }),
         }
+    }
+
+    fn output(&mut self, o: Output) -> &mut GroupWriter {
+        &mut self.outputs[o.index()]
+    }
+
+    fn cmd(&mut self, c: Command) -> &mut GroupWriter {
+        &mut self.commands[c.index()]
     }
 
     /// The messages of the reset set and drift compensation: the commands to the INS.
     pub fn command_messages(&self) -> Vec<MsgIndex> {
-        self.reset.messages().chain(self.drift.messages()).collect()
+        self.commands.iter().flat_map(|w| w.messages()).collect()
     }
 
     /// Values clamped to their signal's range in every frame written so far.
     pub fn saturated(&self) -> u64 {
-        [
-            &self.nav,
-            &self.wind,
-            &self.sigma,
-            &self.status,
-            &self.reset,
-            &self.drift,
-        ]
-        .iter()
-        .map(|w| w.saturated)
-        .sum()
+        self.outputs
+            .iter()
+            .chain(&self.commands)
+            .map(|w| w.saturated)
+            .sum()
     }
 
     /// The reset set (every component, with the set's sequence) and the drift compensation.
     pub fn command(&mut self, c: &Catalog, set: &InFlight, t: RxTime, out: &mut Outbox) {
-        let r = &mut self.reset;
+        let r = self.cmd(Command::Reset);
         if !r.is_empty() {
             for i in 0..reset::COMPONENTS {
                 r.set(i, reset_component(&set.reset, i));
@@ -143,7 +140,7 @@ impl Writers {
             r.set_count(reset::SEQUENCE, u64::from(set.seq));
             all(r, c, t, out);
         }
-        let d = &mut self.drift;
+        let d = self.cmd(Command::Drift);
         if !d.is_empty() {
             for i in 0..3 {
                 d.set(i, set.drift[i]);
@@ -153,7 +150,7 @@ impl Writers {
     }
 
     pub fn nav(&mut self, c: &Catalog, s: &InsSample, t: RxTime, out: &mut Outbox) {
-        let w = &mut self.nav;
+        let w = self.output(Output::Nav);
         if w.is_empty() {
             return;
         }
@@ -173,7 +170,7 @@ impl Writers {
     }
 
     pub fn wind(&mut self, c: &Catalog, x: &StateVec, t: RxTime, out: &mut Outbox) {
-        let w = &mut self.wind;
+        let w = self.output(Output::Wind);
         if w.is_empty() {
             return;
         }
@@ -201,7 +198,7 @@ impl Writers {
         t: RxTime,
         out: &mut Outbox,
     ) {
-        let w = &mut self.sigma;
+        let w = self.output(Output::Sigma);
         if w.is_empty() {
             return;
         }
@@ -226,15 +223,20 @@ impl Writers {
     }
 
     pub fn status(&mut self, c: &Catalog, v: &StatusValues, t: RxTime, out: &mut Outbox) {
-        let w = &mut self.status;
+        let ok = self.status_ok;
+        let w = self.output(Output::Status);
         if w.is_empty() {
             return;
         }
+        for (s, i) in ok.iter() {
+            if let Some(i) = *i
+                && w.has(i)
+            {
+                w.set_count(i, u64::from(v.ok[s]));
+            }
+        }
         for (i, n) in [
             (status::PHASE, u64::from(v.phase)),
-            (status::ADC_OK, u64::from(v.adc_ok)),
-            (status::INS_OK, u64::from(v.ins_ok)),
-            (status::FV_OK, u64::from(v.fv_ok)),
             (status::HEARTBEAT, v.heartbeat),
             (status::FUSED, v.fused),
             (status::REJECTED, v.rejected),

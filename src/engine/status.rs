@@ -4,11 +4,17 @@
 use super::phase::Phase;
 use super::resets::ResetCounters;
 use crate::nav::filter::FusionStatus;
+use crate::wire::{PerSensor, Sensor};
+use serde::ser::{SerializeStruct, Serializer};
 use std::collections::BTreeMap;
 
 /// Why frames were not used, and what was done with the rest. Every received frame lands in
 /// exactly one of the `frames_*` counters.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+///
+/// Serialised with each sensor's counters under its own names (`ins_cycles`, `adc_rejected`,
+/// `fv_samples` …, [`crate::wire::sensor::SensorInfo`]), where the status JSON has always had
+/// them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Counters {
     pub frames_in: u64,
     pub frames_used: u64,
@@ -26,12 +32,10 @@ pub struct Counters {
     pub frames_duplicate: u64,
     pub parity_words: u64,
     pub unusable_words: u64,
-    pub ins_cycles: u64,
-    pub ins_rejected: u64,
-    pub adc_samples: u64,
-    pub adc_rejected: u64,
-    pub fv_samples: u64,
-    pub fv_rejected: u64,
+    /// Samples accepted per sensor (an INS sample is a cycle).
+    pub samples: PerSensor<u64>,
+    /// Completed cycles refused for an unusable word a sample needs, per sensor.
+    pub rejected: PerSensor<u64>,
     pub out_of_order: u64,
     pub range_rejected: u64,
     pub incomplete_cycles: u64,
@@ -61,17 +65,70 @@ impl Counters {
     }
 }
 
-/// Source health: whether each source is alive, and the time of its last sample (source clock)
+impl serde::Serialize for Counters {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut st = ser.serialize_struct("Counters", 20 + 2 * Sensor::N)?;
+        for (k, v) in [
+            ("frames_in", self.frames_in),
+            ("frames_used", self.frames_used),
+            ("frames_unknown_id", self.frames_unknown_id),
+            ("frames_error", self.frames_error),
+            ("frames_remote", self.frames_remote),
+            ("frames_malformed", self.frames_malformed),
+            ("frames_id_conflict", self.frames_id_conflict),
+            ("frames_fd_mismatch", self.frames_fd_mismatch),
+            ("frames_unmapped", self.frames_unmapped),
+            ("frames_orphan", self.frames_orphan),
+            ("frames_duplicate", self.frames_duplicate),
+            ("parity_words", self.parity_words),
+            ("unusable_words", self.unusable_words),
+        ] {
+            st.serialize_field(k, &v)?;
+        }
+        for s in Sensor::ALL {
+            st.serialize_field(s.info().samples, &self.samples[s])?;
+            st.serialize_field(s.info().rejected, &self.rejected[s])?;
+        }
+        for (k, v) in [
+            ("out_of_order", self.out_of_order),
+            ("range_rejected", self.range_rejected),
+            ("incomplete_cycles", self.incomplete_cycles),
+            ("frames_out", self.frames_out),
+            ("outbox_overflow", self.outbox_overflow),
+            ("outputs_saturated", self.outputs_saturated),
+            ("tag_wraps", self.tag_wraps),
+            ("restarts", self.restarts),
+        ] {
+            st.serialize_field(k, &v)?;
+        }
+        st.end()
+    }
+}
+
+/// Source health: whether each sensor is alive, and the time of its last sample (source clock)
 /// and of the last INS cycle's reception (receive clock).
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+///
+/// Serialised as `<short>_ok` per sensor, then `last_<short>_t`, then `last_ins_rx`, the names
+/// the status JSON has always had.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Health {
-    pub ins_ok: bool,
-    pub adc_ok: bool,
-    pub fv_ok: bool,
-    pub last_ins_t: Option<f64>,
-    pub last_adc_t: Option<f64>,
-    pub last_fv_t: Option<f64>,
+    pub ok: PerSensor<bool>,
+    pub last_t: PerSensor<Option<f64>>,
     pub last_ins_rx: Option<f64>,
+}
+
+impl serde::Serialize for Health {
+    fn serialize<S: Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        let mut st = ser.serialize_struct("Health", 2 * Sensor::N + 1)?;
+        for s in Sensor::ALL {
+            st.serialize_field(s.info().ok, &self.ok[s])?;
+        }
+        for s in Sensor::ALL {
+            st.serialize_field(s.info().last_t, &self.last_t[s])?;
+        }
+        st.serialize_field("last_ins_rx", &self.last_ins_rx)?;
+        st.end()
+    }
 }
 
 /// The corrected navigation solution and its uncertainty, for status JSON and metrics.

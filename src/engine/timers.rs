@@ -13,6 +13,7 @@
 //! [`Engine::handle_timeout`]: super::Engine::handle_timeout
 //! [`Engine::on_frame`]: super::Engine::on_frame
 
+use crate::wire::Output;
 use std::marker::PhantomData;
 
 /// Deadlines on the receive clock.
@@ -29,14 +30,11 @@ pub enum RxTimer {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SourceTimer {
     /// The reset set in flight is not acknowledged: send it again.
-    AckTimeout = 0,
+    AckTimeout,
     /// The INS is reported not acknowledging: probe it with the set in flight.
-    Probe = 1,
-    /// Output rates.
-    NavOutput = 2,
-    WindOutput = 3,
-    SigmaOutput = 4,
-    Status = 5,
+    Probe,
+    /// Each output's rate.
+    Output(Output),
 }
 
 pub trait TimerName: Copy + 'static {
@@ -52,16 +50,22 @@ impl TimerName for RxTimer {
 }
 
 impl TimerName for SourceTimer {
-    const ALL: &'static [Self] = &[
-        SourceTimer::AckTimeout,
-        SourceTimer::Probe,
-        SourceTimer::NavOutput,
-        SourceTimer::WindOutput,
-        SourceTimer::SigmaOutput,
-        SourceTimer::Status,
-    ];
+    const ALL: &'static [Self] = &{
+        let mut all = [SourceTimer::AckTimeout; 2 + Output::N];
+        all[1] = SourceTimer::Probe;
+        let mut i = 0;
+        while i < Output::N {
+            all[2 + i] = SourceTimer::Output(Output::ALL[i]);
+            i += 1;
+        }
+        all
+    };
     fn index(self) -> usize {
-        self as usize
+        match self {
+            SourceTimer::AckTimeout => 0,
+            SourceTimer::Probe => 1,
+            SourceTimer::Output(o) => 2 + o as usize,
+        }
     }
 }
 
@@ -73,7 +77,7 @@ pub struct Timers<K, T, const N: usize> {
 }
 
 pub type RxTimers = Timers<RxTimer, super::time::RxTime, 2>;
-pub type SourceTimers = Timers<SourceTimer, super::time::SourceTime, 6>;
+pub type SourceTimers = Timers<SourceTimer, super::time::SourceTime, { 2 + Output::N }>;
 
 impl<K: TimerName, T: Copy + PartialOrd + std::ops::Add<f64, Output = T>, const N: usize>
     Timers<K, T, N>
@@ -168,7 +172,7 @@ mod tests {
     #[test]
     fn periodic_keeps_its_phase_and_does_not_burst_after_a_stall() {
         let mut t = SourceTimers::new();
-        let k = SourceTimer::Status;
+        let k = SourceTimer::Output(Output::Status);
         // Unarmed: fires at once, next one period later.
         assert!(t.periodic(k, SourceTime(10.02), 1.0));
         assert_eq!(t.get(k), Some(SourceTime(11.02)));

@@ -155,7 +155,7 @@ pub fn replay<R: BufRead>(
         - c.frames_error
         - c.frames_remote
         - c.frames_malformed;
-    out.ins_cycles = c.ins_cycles;
+    out.ins_cycles = c.samples[crate::wire::Sensor::Ins];
     obs.end(&engine)?;
     Ok((n, out, engine))
 }

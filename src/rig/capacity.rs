@@ -11,7 +11,7 @@ use crate::nav::earth;
 use crate::sim::scenario::Scenario;
 use crate::sim::trajectory::Trajectory;
 use crate::wire::fields::{Group, Need, reset};
-use crate::wire::{CompiledGroup, Term};
+use crate::wire::{Command, CompiledGroup, Output, Term};
 
 /// The extremes of a flight.
 #[derive(Debug, Clone, Copy, Default)]
@@ -137,9 +137,9 @@ pub fn check(gw: &GatewayConfig, scenario: &Scenario) -> Vec<Finding> {
     // saturations.
     let groups = gw
         .compiled
-        .iter()
+        .values()
         .map(|s| &s.fields)
-        .chain(&gw.outputs[..1])
+        .chain(&gw.outputs[Output::Nav.index()..=Output::Nav.index()])
         .map(|g| (g, g.group.key().to_string(), true));
     for (g, key, can_fail) in groups {
         let mut need = |field: &str, peak: f64, what: &str, fatal: bool| {
@@ -186,14 +186,14 @@ pub fn check(gw: &GatewayConfig, scenario: &Scenario) -> Vec<Finding> {
         need("alt_rate", vmax(2), "an altitude rate", false);
     }
     // A longitude reset must carry the position limit at the flight's highest latitude.
-    let r = &gw.commands[0];
+    let r = &gw.commands[Command::Reset.index()];
     if let Some(t) = r.fields.get(reset::DLON).and_then(|f| f.first()) {
         let (_, hi, name) = term_range(c, t);
         let limit = gw.file.limits.position_m;
         let need_rad = limit / (earth::r_prime_vertical(e.lat_abs) * e.lat_abs.cos());
         if need_rad > hi {
             out.push(Finding {
-                key: format!("{}.dlon", Group::Reset.key()),
+                key: format!("{}.dlon", Group::Command(Command::Reset).key()),
                 signal: name,
                 reason: format!(
                     "at the flight's {:.2}° latitude a {limit} m position reset (limits.position_m) is {need_rad:.4} rad of longitude, the signal carries ±{hi:.4} rad: fly further from the pole",
@@ -206,13 +206,12 @@ pub fn check(gw: &GatewayConfig, scenario: &Scenario) -> Vec<Finding> {
     // Optional fields only warn.
     for f in &mut out {
         if let Some((g, field)) = f.key.rsplit_once('.') {
-            let opt = Group::SOURCES
-                .iter()
-                .chain(&Group::OUTPUTS)
+            let opt = Group::all()
+                .filter(|x| !matches!(x, Group::Command(_)))
                 .find(|x| x.key() == g)
                 .and_then(|x| x.index(field).map(|i| x.specs()[i].need))
                 == Some(Need::Optional);
-            if opt && g != Group::Nav.key() {
+            if opt && g != Group::Output(Output::Nav).key() {
                 f.fatal = false;
             }
         }

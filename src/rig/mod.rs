@@ -15,7 +15,7 @@ pub mod truth;
 
 use crate::can::frame::Frame;
 use crate::codec::catalog::Catalog;
-use crate::engine::config::{GatewayConfig, Source};
+use crate::engine::config::GatewayConfig;
 use crate::nav::attitude::c_b_n;
 use crate::nav::earth::horizontal_m;
 use crate::nav::feedback::Reset;
@@ -27,6 +27,7 @@ use crate::sim::ins::InitialErrors;
 use crate::sim::scenario::Scenario;
 use crate::sim::world::{Due, World};
 use crate::wire::fields::{adc, flux_valve, ins, reset};
+use crate::wire::{PerSensor, Sensor};
 use commands::CommandReader;
 use devices::DeviceFrames;
 use nalgebra::Vector3;
@@ -66,14 +67,6 @@ impl Default for RigOptions {
             record_interval_s: 1.0,
         }
     }
-}
-
-/// The device that published a frame (its bus, for drivers with one bus per device).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Device {
-    Ins,
-    Adc,
-    FluxValve,
 }
 
 /// The truth at one instant, as the rig's summary keeps it.
@@ -126,12 +119,13 @@ pub struct Rig {
     catalog: Catalog,
     world: World,
     opts: RigOptions,
-    devices: [DeviceFrames; 3],
+    /// Each sensor's device.
+    devices: PerSensor<DeviceFrames>,
     commands: CommandReader,
     collecting: Collecting,
     last_applied: u16,
     drift_applied: Vector3<f64>,
-    outbox: VecDeque<(f64, Device, Frame)>,
+    outbox: VecDeque<(f64, Sensor, Frame)>,
     due: Due,
     counters: RigCounters,
     history: Vec<TruthPoint>,
@@ -163,9 +157,10 @@ impl Rig {
             gw.ins_vertical_loop(),
         );
         let c = &gw.catalog;
-        let dev = |s: Source| DeviceFrames::new(c, &gw.compiled[s as usize], opts.tag_start_s);
         let mut rig = Self {
-            devices: [dev(Source::Ins), dev(Source::Adc), dev(Source::FluxValve)],
+            devices: PerSensor::from_fn(|s| {
+                DeviceFrames::new(c, &gw.compiled[s], opts.tag_start_s)
+            }),
             commands: CommandReader::new(c, &gw.commands),
             catalog: c.clone(),
             world,
@@ -201,9 +196,9 @@ impl Rig {
         self.poll_transmit_device().map(|(t, _, f)| (t, f))
     }
 
-    /// [`poll_transmit`](Self::poll_transmit) with the device that sent the frame.
+    /// [`poll_transmit`](Self::poll_transmit) with the sensor whose device sent the frame.
     #[must_use]
-    pub fn poll_transmit_device(&mut self) -> Option<(f64, Device, Frame)> {
+    pub fn poll_transmit_device(&mut self) -> Option<(f64, Sensor, Frame)> {
         let f = self.outbox.pop_front();
         if f.is_some() {
             self.counters.frames_sent += 1;
@@ -223,9 +218,9 @@ impl Rig {
             self.publish_adc(a);
         }
         for f in &due.flux_valve {
-            let d = &mut self.devices[Source::FluxValve as usize];
+            let d = &mut self.devices[Sensor::FluxValve];
             d.set(flux_valve::MAGNETIC_HEADING, f.magnetic_heading);
-            self.publish(Device::FluxValve, f.t);
+            self.publish(Sensor::FluxValve, f.t);
         }
         self.due = due;
         self.publish_ins();
@@ -247,15 +242,15 @@ impl Rig {
         self.truth.take()
     }
 
-    fn publish(&mut self, device: Device, t: f64) {
+    fn publish(&mut self, device: Sensor, t: f64) {
         let outbox = &mut self.outbox;
-        self.devices[device as usize].publish(&self.catalog, t, &mut |f| {
+        self.devices[device].publish(&self.catalog, t, &mut |f| {
             outbox.push_back((t, device, f));
         });
     }
 
     fn publish_adc(&mut self, a: &AdcOutput) {
-        let d = &mut self.devices[Source::Adc as usize];
+        let d = &mut self.devices[Sensor::Adc];
         for (i, v) in [
             (adc::TAS, a.sample.tas),
             (adc::BARO_ALT, a.pressure_altitude),
@@ -268,7 +263,7 @@ impl Rig {
         ] {
             d.set(i, v);
         }
-        self.publish(Device::Adc, a.sample.t);
+        self.publish(Sensor::Adc, a.sample.t);
     }
 
     fn publish_ins(&mut self) {
@@ -285,7 +280,7 @@ impl Rig {
         } else {
             0
         };
-        let d = &mut self.devices[Source::Ins as usize];
+        let d = &mut self.devices[Sensor::Ins];
         // Body axes right, forward, up.
         for (i, v) in [
             (ins::LAT, s.lat),
@@ -316,7 +311,7 @@ impl Rig {
         ] {
             d.set_count(i, n);
         }
-        self.publish(Device::Ins, t);
+        self.publish(Sensor::Ins, t);
     }
 
     /// A frame from the bus: the gateway's reset components and drift compensation, as the
@@ -405,7 +400,7 @@ impl Rig {
 
     /// Values the devices could not carry so far.
     pub fn values_saturated(&self) -> u64 {
-        self.devices.iter().map(DeviceFrames::saturated).sum()
+        self.devices.values().map(DeviceFrames::saturated).sum()
     }
 
     pub fn summary(&self) -> RigSummary {

@@ -3,6 +3,8 @@
 //! its physical quantity (checked against the DBC signal's unit at load) and whether it must be
 //! mapped. Rust names these fields, never a CAN signal.
 
+use super::output::{Command, Output};
+use super::sensor::Sensor;
 use crate::codec::units::Quantity;
 use Quantity::*;
 
@@ -47,51 +49,47 @@ const fn f(name: &'static str, quantity: Quantity, need: Need, doc: &'static str
 
 use Need::{Always, Feedback, Optional};
 
-/// A group of fields: one per source the gateway reads, per output it sends, per command.
+/// A group of fields: one per sensor the gateway reads, per output it sends, per command.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Group {
-    Ins,
-    Adc,
-    FluxValve,
-    Nav,
-    Wind,
-    Sigma,
-    Status,
-    Reset,
-    Drift,
+    Sensor(Sensor),
+    Output(Output),
+    Command(Command),
 }
 
 impl Group {
-    pub const SOURCES: [Group; 3] = [Group::Ins, Group::Adc, Group::FluxValve];
-    pub const OUTPUTS: [Group; 4] = [Group::Nav, Group::Wind, Group::Sigma, Group::Status];
-    pub const COMMANDS: [Group; 2] = [Group::Reset, Group::Drift];
+    /// Every group: the sensors, the outputs, the commands.
+    pub fn all() -> impl Iterator<Item = Group> {
+        Sensor::ALL
+            .into_iter()
+            .map(Group::Sensor)
+            .chain(Output::ALL.into_iter().map(Group::Output))
+            .chain(Command::ALL.into_iter().map(Group::Command))
+    }
 
     /// The configuration table that maps this group's fields.
     pub fn key(self) -> &'static str {
         match self {
-            Group::Ins => "ins.fields",
-            Group::Adc => "adc.fields",
-            Group::FluxValve => "flux_valve.fields",
-            Group::Nav => "outputs.nav",
-            Group::Wind => "outputs.wind",
-            Group::Sigma => "outputs.sigma",
-            Group::Status => "outputs.status",
-            Group::Reset => "commands.reset",
-            Group::Drift => "commands.drift",
+            Group::Sensor(s) => s.fields_key(),
+            Group::Output(o) => o.info().table,
+            Group::Command(c) => c.info().table,
+        }
+    }
+
+    /// A short name: the sensor's configuration table, the output's or command's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Group::Sensor(s) => s.key(),
+            Group::Output(o) => o.name(),
+            Group::Command(c) => c.name(),
         }
     }
 
     pub fn specs(self) -> &'static [FieldSpec] {
         match self {
-            Group::Ins => INS,
-            Group::Adc => ADC,
-            Group::FluxValve => FLUX_VALVE,
-            Group::Nav => NAV,
-            Group::Wind => WIND,
-            Group::Sigma => SIGMA,
-            Group::Status => STATUS,
-            Group::Reset => RESET,
-            Group::Drift => DRIFT,
+            Group::Sensor(s) => s.specs(),
+            Group::Output(o) => o.info().specs,
+            Group::Command(c) => c.info().specs,
         }
     }
 
@@ -106,11 +104,7 @@ pub fn reference_table() -> String {
     let mut t = String::from(
         "| table | field | mapped | quantity | DBC units accepted | what it is |\n|---|---|---|---|---|---|\n",
     );
-    for g in Group::SOURCES
-        .iter()
-        .chain(&Group::OUTPUTS)
-        .chain(&Group::COMMANDS)
-    {
+    for g in Group::all() {
         for s in g.specs() {
             let need = match s.need {
                 Need::Always => "always",
@@ -314,9 +308,7 @@ pub const SIGMA: &[FieldSpec] = &[
 /// Positions in [`STATUS`].
 pub mod status {
     pub const PHASE: usize = 0;
-    pub const ADC_OK: usize = 1;
-    pub const INS_OK: usize = 2;
-    pub const FV_OK: usize = 3;
+    // 1–3: each sensor's `<short>_ok` ([`crate::wire::sensor::SensorInfo::ok`]).
     pub const HEARTBEAT: usize = 4;
     pub const FUSED: usize = 5;
     pub const REJECTED: usize = 6;
@@ -406,26 +398,26 @@ mod tests {
     #[test]
     fn named_positions_match_the_tables() {
         for (g, i, name) in [
-            (Group::Ins, ins::LAT, "lat"),
-            (Group::Ins, ins::HEADING, "heading"),
-            (Group::Ins, ins::F_UP, "f_up"),
-            (Group::Ins, ins::ACK_SEQ, "ack_seq"),
-            (Group::Ins, ins::RATE_YAW, "rate_yaw"),
-            (Group::Ins, ins::RESET_COUNT, "reset_count"),
-            (Group::Adc, adc::TAS, "tas"),
-            (Group::Adc, adc::BARO_ALT, "baro_alt"),
-            (Group::Adc, adc::ALT_RATE, "alt_rate"),
+            (Group::Sensor(Sensor::Ins), ins::LAT, "lat"),
+            (Group::Sensor(Sensor::Ins), ins::HEADING, "heading"),
+            (Group::Sensor(Sensor::Ins), ins::F_UP, "f_up"),
+            (Group::Sensor(Sensor::Ins), ins::ACK_SEQ, "ack_seq"),
+            (Group::Sensor(Sensor::Ins), ins::RATE_YAW, "rate_yaw"),
+            (Group::Sensor(Sensor::Ins), ins::RESET_COUNT, "reset_count"),
+            (Group::Sensor(Sensor::Adc), adc::TAS, "tas"),
+            (Group::Sensor(Sensor::Adc), adc::BARO_ALT, "baro_alt"),
+            (Group::Sensor(Sensor::Adc), adc::ALT_RATE, "alt_rate"),
             (
-                Group::FluxValve,
+                Group::Sensor(Sensor::FluxValve),
                 flux_valve::MAGNETIC_HEADING,
                 "magnetic_heading",
             ),
-            (Group::Nav, nav::VEL_U, "vel_u"),
-            (Group::Wind, wind::NORTH, "north"),
-            (Group::Sigma, sigma::ALTITUDE, "altitude"),
-            (Group::Status, status::REJECTED, "rejected"),
-            (Group::Reset, reset::SEQUENCE, "sequence"),
-            (Group::Reset, reset::DLON, "dlon"),
+            (Group::Output(Output::Nav), nav::VEL_U, "vel_u"),
+            (Group::Output(Output::Wind), wind::NORTH, "north"),
+            (Group::Output(Output::Sigma), sigma::ALTITUDE, "altitude"),
+            (Group::Output(Output::Status), status::REJECTED, "rejected"),
+            (Group::Command(Command::Reset), reset::SEQUENCE, "sequence"),
+            (Group::Command(Command::Reset), reset::DLON, "dlon"),
         ] {
             assert_eq!(g.specs()[i].name, name, "{g:?}");
         }
@@ -433,11 +425,7 @@ mod tests {
         assert_eq!(RESET.len(), reset::COMPONENTS + 1);
         // Every field before ack_seq is needed to navigate.
         assert!(INS[..ins::ACK_SEQ].iter().all(|s| s.need == Need::Always));
-        for g in Group::SOURCES
-            .iter()
-            .chain(&Group::OUTPUTS)
-            .chain(&Group::COMMANDS)
-        {
+        for g in Group::all() {
             assert!(g.specs().len() <= 32, "{g:?}: fields are a u32 bit set");
         }
     }

@@ -5,8 +5,12 @@
 
 pub mod compile;
 pub mod fields;
+pub mod output;
+pub mod sensor;
 pub mod writer;
 
 pub use compile::{CompiledGroup, CompiledSource, Term};
 pub use fields::{Combine, FieldSpec, Group, Need};
+pub use output::{Command, Output};
+pub use sensor::{PerSensor, Sensor};
 pub use writer::GroupWriter;

@@ -15,8 +15,8 @@
 use super::vcan::{Background, can_receivers, wait_until};
 use adins::can::frame::Frame;
 use adins::engine::config::GatewayConfig;
-use adins::engine::config::Source;
 use adins::rig::devices::DeviceFrames;
+use adins::wire::Sensor;
 use serde_json::Value;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -349,9 +349,9 @@ pub struct Cycles {
 
 impl Cycles {
     /// Source `src` of `cfg` with `fields` (field index, SI value) set.
-    pub fn new(cfg: &GatewayConfig, src: Source, fields: &[(usize, f64)]) -> Self {
+    pub fn new(cfg: &GatewayConfig, src: Sensor, fields: &[(usize, f64)]) -> Self {
         let c = &cfg.catalog;
-        let mut device = DeviceFrames::new(c, &cfg.compiled[src as usize], 0.0);
+        let mut device = DeviceFrames::new(c, &cfg.compiled[src], 0.0);
         for &(i, v) in fields {
             device.set(i, v);
         }
@@ -369,7 +369,7 @@ impl Cycles {
         use adins::wire::fields::ins::*;
         let mut c = Self::new(
             cfg,
-            Source::Ins,
+            Sensor::Ins,
             &[
                 (LAT, 35f64.to_radians()),
                 (LON, 109f64.to_radians()),
@@ -387,7 +387,7 @@ impl Cycles {
         use adins::wire::fields::adc::*;
         Self::new(
             cfg,
-            Source::Adc,
+            Sensor::Adc,
             &[(TAS, 200.0), (BARO_ALT, 1000.0), (SAT, 288.15)],
         )
     }
@@ -395,7 +395,7 @@ impl Cycles {
     /// The flux valve's cycle: magnetic heading 0 (the INS of [`Cycles::ins`] heads north, so
     /// with the configured declination the coarse alignment is a small azimuth reset).
     pub fn flux_valve(cfg: &GatewayConfig) -> Self {
-        Self::new(cfg, Source::FluxValve, &[])
+        Self::new(cfg, Sensor::FluxValve, &[])
     }
 
     /// Frames of one cycle with time tag `t` (s).

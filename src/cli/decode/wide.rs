@@ -22,7 +22,8 @@ use super::num::{push_csv_field, push_f64, push_time};
 use crate::can::candump::LogRecord;
 use crate::codec::{Catalog, DecodeReport};
 use crate::engine::assembly::{Assembler, Step};
-use crate::engine::config::{GatewayConfig, SOURCES};
+use crate::engine::config::GatewayConfig;
+use crate::wire::Sensor;
 
 struct SourceCols {
     key: &'static str,
@@ -53,15 +54,15 @@ impl Wide {
         let mut asm = Vec::new();
         let mut header = b"time,source,t[s]".to_vec();
         let mut width = 0;
-        for (si, src) in cfg.compiled.iter().enumerate() {
+        for (si, (sensor, src)) in cfg.compiled.iter().enumerate() {
             for (pos, m) in src.messages.iter().enumerate() {
                 if let Some(r) = routes.get_mut(m.0 as usize) {
                     r.get_or_insert((si, pos));
                 }
             }
-            let key = SOURCES[si].key();
+            let key = sensor.key();
             let selected = sources.is_empty() || sources.iter().any(|s| s == key);
-            let specs = src.group().specs();
+            let specs = sensor.specs();
             let fields: Vec<(usize, &'static str)> = (0..specs.len())
                 .filter(|&i| src.fields.mapped(i))
                 .map(|i| (i, specs[i].name))
@@ -98,7 +99,7 @@ impl Wide {
             asm,
             routes,
             width,
-            last_t: vec![f64::NAN; SOURCES.len()],
+            last_t: vec![f64::NAN; Sensor::N],
         })
     }
 

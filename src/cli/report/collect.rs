@@ -7,7 +7,7 @@ use super::csvs::{GatewayCsvs, SourceCsvs};
 use crate::can::candump::{LogRecord, ReadError};
 use crate::can::frame::{CanId, Frame};
 use crate::codec::Catalog;
-use crate::engine::config::{GatewayConfig, SOURCES};
+use crate::engine::config::GatewayConfig;
 use crate::engine::resets::ResetCounters;
 use crate::engine::{Counters, Engine, Health, Phase, RxTime, Solution};
 use crate::nav::earth;
@@ -17,6 +17,7 @@ use crate::nav::sensors::wrap_pi;
 use crate::nav::state::*;
 use crate::replay::Observer;
 use crate::rig::truth::TruthRow;
+use crate::wire::Sensor;
 use crate::wire::fields::ins;
 use nalgebra::{Matrix4, Vector4};
 use std::collections::{BTreeMap, VecDeque};
@@ -203,7 +204,7 @@ impl Collector {
     ) -> anyhow::Result<Self> {
         let n = cfg.catalog.messages().len();
         let mut category = vec![4u8; n];
-        for (si, src) in cfg.compiled.iter().enumerate() {
+        for (si, src) in cfg.compiled.values().enumerate() {
             // Messages that only carry copies (standard words the gateway does not need) are
             // still the source's frames: they count in its rate, not as "other".
             let copies = src.copies.iter().flatten().map(|t| &t.message);
@@ -485,7 +486,12 @@ impl Collector {
 
     fn on_timeline(&mut self, e: &Engine, rx: f64, force: bool) {
         let h = e.health();
-        let state = (e.phase(), h.ins_ok, h.adc_ok, h.fv_ok);
+        let state = (
+            e.phase(),
+            h.ok[Sensor::Ins],
+            h.ok[Sensor::Adc],
+            h.ok[Sensor::FluxValve],
+        );
         if !force && rx < self.next_timeline && self.last_state == Some(state) {
             return;
         }
@@ -545,11 +551,11 @@ impl Observer for Collector {
                 self.log_own.push_back((t, id, d, n));
                 self.match_own();
             }
-        } else if (cat as usize) < SOURCES.len() {
+        } else if (cat as usize) < Sensor::N {
             self.on_source_frame(cat as usize, rec)?;
         }
         let c = e.counters();
-        if c.ins_cycles != self.prev_counters.ins_cycles {
+        if c.samples[Sensor::Ins] != self.prev_counters.samples[Sensor::Ins] {
             self.on_ins_cycle(e);
         }
         self.on_fusions(e);

@@ -13,7 +13,8 @@ use crate::cli::decode::num::{push_csv_field, push_f64};
 use crate::cli::decode::wide::Wide;
 use crate::codec::Catalog;
 use crate::engine::RxTime;
-use crate::engine::config::{GatewayConfig, SOURCES};
+use crate::engine::config::GatewayConfig;
+use crate::wire::Sensor;
 use crate::wire::{Combine, CompiledGroup, Group};
 use anyhow::{Context, Result};
 use std::fs::File;
@@ -69,7 +70,7 @@ impl SourceCsvs {
         let mut wide = Vec::new();
         let mut outs = Vec::new();
         let mut buf = Vec::new();
-        for s in SOURCES {
+        for s in Sensor::ALL {
             let w = Wide::new(cfg.clone(), &[s.key().to_string()])?;
             let mut o = Out::create(dir, &format!("{}.csv", s.key()))?;
             buf.clear();
@@ -126,13 +127,8 @@ pub struct GatewayCsvs {
 
 fn group_name(g: Group) -> &'static str {
     match g {
-        Group::Nav => "nav",
-        Group::Wind => "wind",
-        Group::Sigma => "sigma",
-        Group::Status => "status",
-        Group::Reset => "reset",
-        Group::Drift => "drift",
-        _ => "source",
+        Group::Sensor(_) => "source",
+        _ => g.name(),
     }
 }
 

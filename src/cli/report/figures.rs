@@ -7,6 +7,7 @@ use super::collect::{CATEGORIES, Collector, ResetKind};
 use super::plot::{Item, Mark, Plot};
 use crate::nav::navigator::Aid;
 use crate::nav::state::*;
+use crate::wire::Sensor;
 use plotters::style::RGBColor;
 
 pub const BLUE: RGBColor = RGBColor(31, 119, 180);
@@ -637,9 +638,11 @@ type CounterOf = fn(&crate::engine::Counters) -> u64;
 const COUNTERS: [(&str, CounterOf); 17] = [
     ("parity errors (words)", |c| c.parity_words),
     ("unusable words (SSM, label)", |c| c.unusable_words),
-    ("INS samples rejected", |c| c.ins_rejected),
-    ("ADC samples rejected", |c| c.adc_rejected),
-    ("flux-valve samples rejected", |c| c.fv_rejected),
+    ("INS samples rejected", |c| c.rejected[Sensor::Ins]),
+    ("ADC samples rejected", |c| c.rejected[Sensor::Adc]),
+    ("flux-valve samples rejected", |c| {
+        c.rejected[Sensor::FluxValve]
+    }),
     ("range rejections", |c| c.range_rejected),
     ("out of order", |c| c.out_of_order),
     ("incomplete cycles", |c| c.incomplete_cycles),
@@ -682,10 +685,10 @@ pub fn timeline(c: &Collector) -> Section {
         (
             "flux valve",
             PURPLE,
-            (|h: &crate::engine::Health| h.fv_ok) as fn(&_) -> bool,
+            (|h: &crate::engine::Health| h.ok[Sensor::FluxValve]) as fn(&_) -> bool,
         ),
-        ("ADC", ORANGE, |h| h.adc_ok),
-        ("INS", BLUE, |h| h.ins_ok),
+        ("ADC", ORANGE, |h| h.ok[Sensor::Adc]),
+        ("INS", BLUE, |h| h.ok[Sensor::Ins]),
     ]
     .into_iter()
     .enumerate()

@@ -9,6 +9,7 @@
 
 use super::figures::Section;
 use super::summary::Summary;
+use crate::wire::Sensor;
 use anyhow::Result;
 use std::fmt::Write;
 
@@ -88,10 +89,17 @@ fn summary_table(s: &Summary) -> String {
             "log duration (s)".into(),
             format!("{:.1}", s.log_duration_s),
         ),
-        ("INS cycles accepted".into(), c.ins_cycles.to_string()),
+        (
+            "INS cycles accepted".into(),
+            c.samples[Sensor::Ins].to_string(),
+        ),
         (
             "ADC / flux-valve samples".into(),
-            format!("{} / {}", c.adc_samples, c.fv_samples),
+            format!(
+                "{} / {}",
+                c.samples[Sensor::Adc],
+                c.samples[Sensor::FluxValve]
+            ),
         ),
         (
             "fusions / rejected by the gate".into(),

@@ -28,6 +28,7 @@ use super::files;
 use super::replay::open_log;
 use crate::config::search::{FileArg, Kind};
 use crate::engine::config::GatewayConfig;
+use crate::wire::Sensor;
 use anyhow::{Context, Result};
 use std::path::PathBuf;
 
@@ -154,7 +155,7 @@ pub fn run(args: ReportArgs) -> Result<std::process::ExitCode> {
     eprintln!(
         "report: {} frames, {} INS cycles, {} reset sets; {}; wrote {}",
         s.replay.frames,
-        s.final_status.counters.ins_cycles,
+        s.final_status.counters.samples[Sensor::Ins],
         s.resets.sets_sent,
         if s.verdict.pass {
             "PASS".to_string()

@@ -184,10 +184,9 @@ pub struct Inputs<'a> {
 }
 
 pub fn build(c: &Collector, i: Inputs<'_>) -> Summary {
-    let sources = crate::engine::config::SOURCES
+    let sources = crate::wire::Sensor::ALL
         .iter()
-        .enumerate()
-        .map(|(si, s)| (s.key(), source_figures(c, si)))
+        .map(|s| (s.key(), source_figures(c, s.index())))
         .collect();
     let nis: BTreeMap<&'static str, NisFigures> = Aid::ALL
         .iter()

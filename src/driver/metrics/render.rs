@@ -17,6 +17,7 @@ use crate::driver::link::LinkCounters;
 use crate::engine::Phase;
 use crate::engine::resets::ResetCounters;
 use crate::engine::status::Counters;
+use crate::wire::Sensor;
 use prometheus_client::collector::Collector;
 use prometheus_client::encoding::{DescriptorEncoder, EncodeMetric, MetricEncoder};
 use prometheus_client::metrics::MetricType;
@@ -94,27 +95,29 @@ pub const ENGINE_COUNTERS: &[Field<Counters>] = &[
         "ARINC 429 words with a wrong label or a non-normal SSM.",
         |c| c.unusable_words,
     ),
-    ("ins_cycles", "INS cycles accepted.", |c| c.ins_cycles),
+    ("ins_cycles", "INS cycles accepted.", |c| {
+        c.samples[Sensor::Ins]
+    }),
     (
         "ins_rejected",
         "INS cycles rejected (unusable words).",
-        |c| c.ins_rejected,
+        |c| c.rejected[Sensor::Ins],
     ),
     ("adc_samples", "Air data samples accepted.", |c| {
-        c.adc_samples
+        c.samples[Sensor::Adc]
     }),
     (
         "adc_rejected",
         "Air data samples rejected (unusable words).",
-        |c| c.adc_rejected,
+        |c| c.rejected[Sensor::Adc],
     ),
     ("fv_samples", "Flux valve samples accepted.", |c| {
-        c.fv_samples
+        c.samples[Sensor::FluxValve]
     }),
     (
         "fv_rejected",
         "Flux valve samples rejected (unusable words).",
-        |c| c.fv_rejected,
+        |c| c.rejected[Sensor::FluxValve],
     ),
     (
         "out_of_order",
@@ -389,15 +392,15 @@ impl Collector for SnapshotCollector {
             "1 while the source is alive (the engine's health).",
             None,
             &[
-                ([("source", "ins")], b(h.ins_ok)),
-                ([("source", "adc")], b(h.adc_ok)),
-                ([("source", "flux_valve")], b(h.fv_ok)),
+                ([("source", "ins")], b(h.ok[Sensor::Ins])),
+                ([("source", "adc")], b(h.ok[Sensor::Adc])),
+                ([("source", "flux_valve")], b(h.ok[Sensor::FluxValve])),
             ],
         )?;
         let last_t: Vec<_> = [
-            ("ins", h.last_ins_t),
-            ("adc", h.last_adc_t),
-            ("flux_valve", h.last_fv_t),
+            ("ins", h.last_t[Sensor::Ins]),
+            ("adc", h.last_t[Sensor::Adc]),
+            ("flux_valve", h.last_t[Sensor::FluxValve]),
         ]
         .into_iter()
         .filter_map(|(n, t)| Some(([("source", n)], t?)))

@@ -9,6 +9,7 @@ use crate::engine::Phase;
 use crate::engine::resets::ResetCounters;
 use crate::engine::status::{Counters, Health, Solution, Status};
 use crate::nav::filter::FusionStatus;
+use crate::wire::PerSensor;
 use serde_json::Value;
 use std::collections::BTreeMap;
 
@@ -42,12 +43,8 @@ fn counters() -> Counters {
         frames_duplicate: n("frames_duplicate"),
         parity_words: n("parity_words"),
         unusable_words: n("unusable_words"),
-        ins_cycles: n("ins_cycles"),
-        ins_rejected: n("ins_rejected"),
-        adc_samples: n("adc_samples"),
-        adc_rejected: n("adc_rejected"),
-        fv_samples: n("fv_samples"),
-        fv_rejected: n("fv_rejected"),
+        samples: PerSensor::from_fn(|s| n(s.info().samples)),
+        rejected: PerSensor::from_fn(|s| n(s.info().rejected)),
         out_of_order: n("out_of_order"),
         range_rejected: n("range_rejected"),
         incomplete_cycles: n("incomplete_cycles"),
@@ -139,12 +136,8 @@ pub fn snapshot() -> Snapshot {
         phase: Phase::NavFine,
         counters: counters(),
         health: Health {
-            ins_ok: true,
-            adc_ok: false,
-            fv_ok: true,
-            last_ins_t: Some(1234.5),
-            last_adc_t: Some(1200.0),
-            last_fv_t: None,
+            ok: PerSensor([true, false, true]),
+            last_t: PerSensor([Some(1234.5), Some(1200.0), None]),
             last_ins_rx: Some(1_700_000_000.125),
         },
         resets: ResetCounters {

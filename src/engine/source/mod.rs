@@ -49,9 +49,4 @@ impl SampleClock {
         self.last = Some(t);
         Ok(())
     }
-
-    /// Whether the last sample is within `timeout` of `now`.
-    pub fn fresh(&self, now: SourceTime, timeout: f64) -> bool {
-        self.last.is_some_and(|l| now - l <= timeout)
-    }
 }
