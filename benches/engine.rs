@@ -64,7 +64,7 @@ fn main() {
     // 1. Record the rig's frames of a closed-loop flight.
     let t0 = Instant::now();
     let mut rig = Rig::new(&cfg, &sc, RigOptions::default());
-    let mut engine = Engine::new(cfg.clone()).unwrap();
+    let mut engine = Engine::new(cfg.clone());
     let mut rec: Vec<(f64, Frame)> = Vec::with_capacity(5_000_000);
     let mut gw = 0u64;
     closed_loop::fly(
@@ -91,7 +91,7 @@ fn main() {
     let passes = if quick { 1 } else { 3 };
     let mut best = f64::INFINITY;
     for _ in 0..passes {
-        let mut e = Engine::new(cfg.clone()).unwrap();
+        let mut e = Engine::new(cfg.clone());
         let t = Instant::now();
         let mut out = 0u64;
         for (tf, f) in &rec {
@@ -124,7 +124,7 @@ fn main() {
     // Which frame completes a cycle depends on the wire's mapping: an INS cycle is the frame
     // after which the navigator predicted, an air-data sample the one the engine counted.
     let rst_first = CanId::Standard(0x080);
-    let mut e = Engine::new(cfg.clone()).unwrap();
+    let mut e = Engine::new(cfg.clone());
     let (mut cyc_air, mut cyc_plain, mut cyc_reset, mut adc_done, mut other) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut reset_events = 0u64;

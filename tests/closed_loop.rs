@@ -17,7 +17,7 @@ fn short_flight_closes_the_loop_through_frames() {
     let cfg = GatewayConfig::load(&root().join("config/gateway.toml")).unwrap();
     let sc = scenario_file::load(&root().join("config/scenarios/short.toml")).unwrap();
     let mut rig = Rig::new(&cfg, &sc, RigOptions::default());
-    let mut engine = Engine::new(cfg).unwrap();
+    let mut engine = Engine::new(cfg);
     let (mut rig_frames, mut gw_frames) = (0u64, 0u64);
     let r = closed_loop::fly(
         &mut engine,

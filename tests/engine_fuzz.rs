@@ -135,7 +135,7 @@ fn check_out(engine: &mut Engine, c: &Catalog, slots: &mut [f64], sent: &mut u64
 fn run(ops: &[Op]) {
     let (cfg, rec) = recorded();
     let c = &cfg.catalog;
-    let mut engine = Engine::new(cfg.clone()).unwrap();
+    let mut engine = Engine::new(cfg.clone());
     let mut slots = vec![0.0; c.max_signals()];
     let (mut given, mut sent) = (0u64, 0u64);
     let mut now = 0.0;
@@ -244,7 +244,7 @@ fn valid_traffic_through_the_fuzz_harness_produces_resets() {
         Op::Tick(1.0e6),
     ];
     run(&ops);
-    let mut engine = Engine::new(cfg.clone()).unwrap();
+    let mut engine = Engine::new(cfg.clone());
     for (t, f) in rec {
         engine.on_frame(RxTime(*t), f);
         while engine.poll_transmit().is_some() {}

@@ -211,7 +211,7 @@ fn receive_clock_timers() {
         }
         v
     };
-    let mut e = Engine::new(cfg.clone()).unwrap();
+    let mut e = Engine::new(cfg.clone());
     assert_eq!(e.poll_timeout(), None);
     e.start(RxTime(10.0));
     assert_eq!(stamps(&mut e), vec![10.0]);

@@ -83,7 +83,7 @@ fn fixture() -> &'static Fixture {
         let truth = dir.join("truth.csv");
         let mut rig = Rig::new(&gw, &sc, RigOptions::default());
         rig.write_truth(TruthWriter::create(&truth, 1.0).unwrap());
-        let mut engine = Engine::new(gw.clone()).unwrap();
+        let mut engine = Engine::new(gw.clone());
         let mine = dir.join("in-process.log");
         let mut w = LogWriter::new(std::io::BufWriter::new(
             std::fs::File::create(&mine).unwrap(),

@@ -35,7 +35,7 @@ impl Feed {
             ins: Cycles::ins(&cfg),
             adc: Cycles::adc(&cfg),
             fv: Cycles::flux_valve(&cfg),
-            engine: Engine::new(cfg).expect("engine"),
+            engine: Engine::new(cfg),
             k: 0,
         }
     }

@@ -79,7 +79,7 @@ fn test_cycles_are_accepted_by_the_engine() {
         Cycles::adc(&cfg),
         Cycles::flux_valve(&cfg),
     );
-    let mut e = Engine::new(cfg).expect("engine");
+    let mut e = Engine::new(cfg);
     let mut out = 0;
     for k in 0..150 {
         let t = 1000.0 + f64::from(k) * 0.02;

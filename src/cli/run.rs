@@ -79,7 +79,7 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         metrics: args.metrics,
     };
     let clock = cfg.file.clock.source;
-    let engine = Engine::new(cfg)?;
+    let engine = Engine::new(cfg);
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()

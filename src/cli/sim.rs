@@ -207,9 +207,6 @@ pub fn run(args: SimArgs) -> Result<()> {
         for w in crate::rig::capacity::enforce(&gw, &scenario).map_err(anyhow::Error::msg)? {
             eprintln!("adins sim: warning: {w} (values beyond it saturate, counted)");
         }
-        // The one way a framed flight can fail, refused here as an error rather than inside the
-        // flight threads (where it could only panic).
-        Engine::new(gw.clone()).map_err(|e| anyhow::anyhow!("{e}"))?;
         // The pure-INS analysis aligns as the gateway does.
         cfg.coarse_alignment_samples = gw.file.filter.coarse_alignment_samples;
         let cfg = &cfg;
@@ -327,7 +324,7 @@ pub fn fly_framed(
         ..RigOptions::default()
     };
     let mut rig = Rig::new(gw, scenario, opts);
-    let mut engine = Engine::new(gw.clone()).map_err(|e| e.to_string())?;
+    let mut engine = Engine::new(gw.clone());
     if let Some(iv) = cfg.smoother_interval_s {
         engine.navigator_mut().record_for_smoothing(iv);
     }

@@ -24,6 +24,8 @@
 
 pub mod assembly;
 pub mod config;
+pub mod drive;
+pub mod event;
 pub mod limits;
 pub mod outputs;
 pub mod phase;
@@ -33,6 +35,7 @@ pub mod status;
 pub mod time;
 pub mod timers;
 
+pub use event::Event;
 pub use phase::Phase;
 pub use status::{Counters, Health, Solution, Status};
 pub use time::{RxTime, SourceTime};
@@ -53,7 +56,7 @@ use crate::codec::message::DecodeError;
 use crate::nav::feedback::Reset;
 use crate::nav::navigator::{self, Aid, Navigator, NavigatorConfig};
 use crate::nav::params::si;
-use crate::nav::sensors::{FluxValveSample, InsSample, wrap_pi};
+use crate::nav::sensors::{FluxValveSample, wrap_pi};
 use crate::nav::state::*;
 use crate::wire::{Command, Output, PerSensor, Sensor};
 use nalgebra::Vector3;
@@ -96,11 +99,12 @@ pub struct Engine {
     /// then does the filter take the flux valve's azimuth covariance (an INS that has not
     /// torqued its platform still has its pre-alignment azimuth in its dynamics).
     align_pending: Option<(f64, u32)>,
-    last_ins: Option<InsSample>,
+    /// What happened, for the driver ([`Engine::poll_event`]).
+    events: event::Events,
 }
 
 impl Engine {
-    pub fn new(cfg: GatewayConfig) -> Result<Self, config::ConfigError> {
+    pub fn new(cfg: GatewayConfig) -> Self {
         let f = &cfg.file.filter;
         let nav_cfg = NavigatorConfig {
             mode: f.mode,
@@ -132,7 +136,7 @@ impl Engine {
         }
         let writers = outputs::Writers::new(&cfg);
         let slots = vec![0.0; cfg.catalog.max_signals()];
-        Ok(Self {
+        Self {
             nav,
             asm,
             routes,
@@ -156,9 +160,9 @@ impl Engine {
             started: false,
             now: SourceTime::default(),
             rx_now: RxTime::default(),
-            last_ins: None,
+            events: event::Events::new(),
             cfg,
-        })
+        }
     }
 
     pub fn config(&self) -> &GatewayConfig {
@@ -192,6 +196,16 @@ impl Engine {
     /// Receive time of the last event handled.
     pub fn rx_now(&self) -> RxTime {
         self.rx_now
+    }
+
+    /// Whether `frame` is on one of the IDs the gateway itself sends (its outputs and commands).
+    pub fn is_own(&self, frame: &Frame) -> bool {
+        frame.is_data()
+            && self
+                .cfg
+                .catalog
+                .lookup(frame.id())
+                .is_some_and(|m| self.own[m.0 as usize])
     }
 
     /// CAN IDs of the commands to the INS (reset set, drift compensation).
@@ -245,7 +259,7 @@ impl Engine {
 
     /// The corrected solution and its σ, once an INS cycle has been seen.
     pub fn solution(&self) -> Option<Solution> {
-        let s = self.nav.corrected(self.last_ins.as_ref()?);
+        let s = self.nav.corrected(self.nav.last_ins()?);
         let (x, p) = (self.nav.estimate(), self.nav.covariance());
         let sd = |i: usize| p[(i, i)].sqrt();
         Some(Solution {
@@ -270,6 +284,20 @@ impl Engine {
     #[must_use]
     pub fn poll_transmit(&mut self) -> Option<(RxTime, Frame)> {
         self.outbox.pop()
+    }
+
+    /// What the engine did since the last call (a sample taken, a phase change, a reset set
+    /// sent), oldest first. Call until `None` after every input, as for
+    /// [`poll_transmit`](Self::poll_transmit); the [`drive`] functions do both. Events not
+    /// drained are dropped beyond [`event::CAPACITY`] and counted ([`Self::events_dropped`]).
+    #[must_use]
+    pub fn poll_event(&mut self) -> Option<Event> {
+        self.events.pop()
+    }
+
+    /// Events dropped because the driver did not drain them.
+    pub fn events_dropped(&self) -> u64 {
+        self.events.dropped
     }
 
     /// The earliest receive-clock deadline: the driver calls
@@ -315,7 +343,7 @@ impl Engine {
             match k {
                 RxTimer::InsSilence => {
                     self.ins.ok = false;
-                    self.phase = Phase::Fault;
+                    self.set_phase(Phase::Fault);
                 }
                 RxTimer::SilentStatus => {}
             }
@@ -421,6 +449,25 @@ impl Engine {
         }
     }
 
+    /// Sensor `s`'s sample was taken: counted, and told to the driver.
+    fn accepted(&mut self, s: Sensor) {
+        self.counters.samples[s] += 1;
+        self.events.push(Event::Sample {
+            sensor: s,
+            rx: self.rx_now,
+        });
+    }
+
+    fn set_phase(&mut self, to: Phase) {
+        if to != self.phase {
+            self.events.push(Event::Phase {
+                from: self.phase,
+                to,
+            });
+            self.phase = to;
+        }
+    }
+
     fn reject(&mut self, src: Sensor, r: Rejection) {
         let c = &mut self.counters;
         match r {
@@ -444,7 +491,6 @@ impl Engine {
         if cycle.placed == Placed::Restart {
             self.restart();
         }
-        self.counters.samples[Sensor::Ins] += 1;
         self.now = t;
         let timeout = self.cfg.compiled[Sensor::Ins].timeout_s;
         self.rx_timers.set(RxTimer::InsSilence, t_rx + timeout);
@@ -464,7 +510,7 @@ impl Engine {
             navigator::apply_reset_to_sample(&mut s, &f.reset);
         }
         self.nav.on_ins(s);
-        self.last_ins = Some(s);
+        self.accepted(Sensor::Ins);
         self.update_health(t);
         self.command(t);
         self.emit_outputs(t);
@@ -479,12 +525,13 @@ impl Engine {
         }
         let p = self.nav.covariance();
         let tilt = p[(PHI_ID, PHI_ID)].max(p[(PHI_ID + 1, PHI_ID + 1)]).sqrt();
-        self.phase = self.phase.after_ins_cycle(&Situation {
+        let next = self.phase.after_ins_cycle(&Situation {
             aligned: self.aligned(),
             ins_not_acking: self.resets.ins_not_acking,
             adc_ok: self.ok[Sensor::Adc],
             level_sigma_below_1_arcmin: tilt < si::arcmin(1.0),
         });
+        self.set_phase(next);
     }
 
     fn aligned(&self) -> bool {
@@ -495,7 +542,7 @@ impl Engine {
     fn on_adc(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
         match self.adc.sample(t, v, unusable, self.ins.alive_t()) {
             Ok(a) => {
-                self.counters.samples[Sensor::Adc] += 1;
+                self.accepted(Sensor::Adc);
                 self.nav.on_air_data(a);
             }
             Err(r) => self.reject(Sensor::Adc, r),
@@ -510,11 +557,10 @@ impl Engine {
         self.nav = Navigator::new(&self.cfg.sources, self.nav.config().clone());
         self.nav.set_aiding(false);
         self.resets.restart();
-        self.phase = Phase::Init;
+        self.set_phase(Phase::Init);
         self.align = CoarseAlignment::default();
         self.align_pending = None;
         self.timers = SourceTimers::new();
-        self.last_ins = None;
         self.adc = AirDataSource::new(self.cfg.compiled[Sensor::Adc].fields.mapped_bits());
         self.fv = FluxValveSource::default();
         self.ok = PerSensor::default();
@@ -525,7 +571,7 @@ impl Engine {
             Ok(f) => f,
             Err(r) => return self.reject(Sensor::FluxValve, r),
         };
-        self.counters.samples[Sensor::FluxValve] += 1;
+        self.accepted(Sensor::FluxValve);
         if self.aligned() {
             self.nav.on_flux_valve(f);
         } else {
@@ -537,7 +583,9 @@ impl Engine {
     /// platform by it (or, for an INS that takes no commands, start the estimate from it) and
     /// start aiding.
     fn align_azimuth(&mut self, f: &FluxValveSample) {
-        let Some(ins) = self.last_ins else { return };
+        let Some(&ins) = self.nav.last_ins() else {
+            return;
+        };
         let decl = self.cfg.sources.flux_valve.declination_deg.to_radians();
         let needed = self.cfg.file.filter.coarse_alignment_samples;
         let offset = wrap_pi(ins.heading - (f.magnetic_heading + decl));
@@ -557,9 +605,6 @@ impl Engine {
             self.nav.add_to_estimate(&reset);
         } else {
             self.nav.apply_external_reset(&reset);
-            if let Some(s) = self.last_ins.as_mut() {
-                navigator::apply_reset_to_sample(s, &reset);
-            }
             if self.resets.idle() {
                 let set = self.resets.start(reset, Vector3::zeros());
                 self.send_set(&set, SourceTimer::AckTimeout);
@@ -567,7 +612,7 @@ impl Engine {
             }
         }
         self.nav.set_aiding(true);
-        self.phase = Phase::NavCoarse;
+        self.set_phase(Phase::NavCoarse);
     }
 
     /// The reset set in flight: resent on acknowledgement timeout, probed once the INS is
@@ -595,16 +640,13 @@ impl Engine {
         let Some(cmd) = self.nav.command_due(now.secs()) else {
             return;
         };
-        let lat = self.last_ins.map_or(0.0, |s| s.lat);
+        let lat = self.nav.last_ins().map_or(0.0, |s| s.lat);
         if !limits::within(&self.cfg.file.limits, &cmd, lat, &self.resets.drift) {
             self.resets.counters.withheld_by_limit += 1;
             self.nav.defer_command(now.secs());
             return;
         }
         self.nav.commit(&cmd);
-        if let Some(s) = self.last_ins.as_mut() {
-            navigator::apply_reset_to_sample(s, &cmd.reset);
-        }
         let set = self.resets.start(cmd.reset, cmd.drift_compensation);
         self.send_set(&set, SourceTimer::AckTimeout);
     }
@@ -614,6 +656,7 @@ impl Engine {
     fn send_set(&mut self, set: &InFlight, wait: SourceTimer) {
         self.writers
             .command(&self.cfg.catalog, set, self.rx_now, &mut self.outbox);
+        self.events.push(Event::Command { seq: set.seq });
         self.last_send = self.now;
         let rc = &self.cfg.file.resets;
         let after = match wait {
@@ -638,14 +681,14 @@ impl Engine {
         let w = &mut self.writers;
         match o {
             Output::Nav => {
-                if let Some(s) = self.last_ins {
-                    w.nav(c, &self.nav.corrected(&s), t, &mut self.outbox);
+                if let Some(s) = self.nav.last_ins() {
+                    w.nav(c, &self.nav.corrected(s), t, &mut self.outbox);
                 }
             }
             Output::Wind => w.wind(c, self.nav.estimate(), t, &mut self.outbox),
             Output::Sigma => {
-                let lat = self.last_ins.map_or(0.0, |s| s.lat);
-                let h = self.last_ins.map_or(0.0, |s| s.h);
+                let lat = self.nav.last_ins().map_or(0.0, |s| s.lat);
+                let h = self.nav.last_ins().map_or(0.0, |s| s.h);
                 w.sigma(c, self.nav.covariance(), lat, h, t, &mut self.outbox);
             }
             Output::Status => self.emit_status(),

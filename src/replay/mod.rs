@@ -10,6 +10,7 @@
 use crate::can::candump::{LogReader, LogRecord, ReadError};
 use crate::can::frame::Frame;
 use crate::engine::config::GatewayConfig;
+use crate::engine::drive::{self, Fed, OwnFrames, Sink};
 use crate::engine::{Engine, Phase, RxTime};
 use std::io::BufRead;
 
@@ -88,6 +89,20 @@ fn navigating(phase: Phase) -> bool {
     matches!(phase, Phase::NavCoarse | Phase::NavFine | Phase::NoAirData)
 }
 
+/// The observer as the engine's sink: every frame sent, counted.
+struct Sent<'a> {
+    obs: &'a mut dyn Observer,
+    sent: &'a mut u64,
+}
+
+impl Sink for Sent<'_> {
+    type Error = anyhow::Error;
+    fn transmit(&mut self, t: RxTime, frame: &Frame) -> anyhow::Result<()> {
+        *self.sent += 1;
+        self.obs.sent(t, frame)
+    }
+}
+
 /// Replays `input` (a candump log, screen output too) through a fresh engine on `cfg`. Stops at
 /// the first read or observer error; a malformed line is counted and passed to the observer.
 pub fn replay<R: BufRead>(
@@ -95,24 +110,12 @@ pub fn replay<R: BufRead>(
     input: R,
     obs: &mut dyn Observer,
 ) -> anyhow::Result<(ReplayCounts, Outcome, Engine)> {
-    let mut own = vec![false; cfg.catalog.messages().len()];
-    for m in cfg.own_messages() {
-        own[m.0 as usize] = true;
-    }
-    let catalog = cfg.catalog.clone();
-    let mut engine = Engine::new(cfg)?;
+    let mut engine = Engine::new(cfg);
     obs.start(&mut engine);
     let mut reader = LogReader::new(input);
     let mut n = ReplayCounts::default();
     let mut out = Outcome::default();
     let mut end: Option<RxTime> = None;
-    let drain = |engine: &mut Engine, n: &mut ReplayCounts, obs: &mut dyn Observer| {
-        while let Some((t, f)) = engine.poll_transmit() {
-            obs.sent(t, &f)?;
-            n.sent += 1;
-        }
-        anyhow::Ok(())
-    };
     loop {
         let rec = match reader.next_record() {
             Ok(Some(r)) => *r,
@@ -127,27 +130,27 @@ pub fn replay<R: BufRead>(
         n.frames += 1;
         let t = RxTime(rec.time.as_secs_f64());
         end = Some(end.map_or(t, |e| if t > e { t } else { e }));
-        let own_frame = rec.frame.is_data()
-            && catalog
-                .lookup(rec.frame.id())
-                .is_some_and(|m| own[m.0 as usize]);
-        if own_frame {
-            // What the gateway sent is its output, not its input; its time still tells where
-            // the daemon's clock was.
-            n.own_skipped += 1;
-            engine.handle_timeout(t);
-        } else {
-            n.fed += 1;
-            engine.on_frame(t, &rec.frame);
+        let mut sink = Sent {
+            obs,
+            sent: &mut n.sent,
+        };
+        // What the gateway sent is its output, not its input; its time still tells where the
+        // daemon's clock was.
+        let fed = drive::frame(&mut engine, t, &rec.frame, OwnFrames::Skip, &mut sink)?;
+        match fed {
+            Fed::Own => n.own_skipped += 1,
+            Fed::Received => n.fed += 1,
         }
-        drain(&mut engine, &mut n, obs)?;
         out.navigated |= navigating(engine.phase());
-        obs.step(&rec, !own_frame, &engine)?;
+        obs.step(&rec, fed == Fed::Received, &engine)?;
     }
     n.lines = reader.stats().lines;
     if let Some(t) = end {
-        engine.finish(t);
-        drain(&mut engine, &mut n, obs)?;
+        let mut sink = Sent {
+            obs,
+            sent: &mut n.sent,
+        };
+        drive::finish(&mut engine, t, &mut sink)?;
     }
     let c = engine.counters();
     out.decodable_frames = n.own_skipped + c.frames_in

@@ -8,10 +8,11 @@
 //! its final status.
 
 use super::Rig;
-use crate::can::candump::Timestamp;
 use crate::can::frame::Frame;
+use crate::engine::drive::{self, OwnFrames, Sink, rx_time};
 use crate::engine::{Engine, RxTime};
 use crate::sim::flight::{FlightResult, Recorder};
+use std::convert::Infallible;
 
 /// Who put a frame on the bus.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,23 +33,27 @@ pub fn fly(
     let duration = rig.duration();
     let mut recorder = Recorder::new(duration, record_interval_s);
     let mut next_progress = 0.0;
-    let rx = |t: f64| RxTime(Timestamp::from_secs_f64(t).as_secs_f64());
-    let deliver = |engine: &mut Engine, rig: &mut Rig, tap: &mut dyn FnMut(f64, Sender, &Frame)| {
-        while let Some((te, g)) = engine.poll_transmit() {
-            tap(te.secs(), Sender::Gateway, &g);
-            rig.on_frame(&g);
+    // The engine's frames go to the rig's INS, through the tap.
+    struct ToRig<'a> {
+        rig: &'a mut Rig,
+        tap: &'a mut dyn FnMut(f64, Sender, &Frame),
+    }
+    impl Sink for ToRig<'_> {
+        type Error = Infallible;
+        fn transmit(&mut self, t: RxTime, f: &Frame) -> Result<(), Infallible> {
+            (self.tap)(t.secs(), Sender::Gateway, f);
+            self.rig.on_frame(f);
+            Ok(())
         }
-    };
-    engine.start(rx(rig.t()));
-    deliver(engine, rig, tap);
+    }
+    let Ok(_) = drive::start(engine, rx_time(rig.t()), &mut ToRig { rig, tap });
     loop {
         while let Some((t, f)) = rig.poll_transmit() {
             tap(t, Sender::Rig, &f);
-            engine.on_frame(rx(t), &f);
-            deliver(engine, rig, tap);
+            let mut sink = ToRig { rig, tap };
+            let Ok(_) = drive::frame(engine, rx_time(t), &f, OwnFrames::Feed, &mut sink);
         }
-        engine.handle_timeout(rx(rig.t()));
-        deliver(engine, rig, tap);
+        let Ok(_) = drive::timeout(engine, rx_time(rig.t()), &mut ToRig { rig, tap });
         recorder.record(rig.world(), engine.navigator());
         let t = rig.t();
         if t >= next_progress {
@@ -59,8 +64,7 @@ pub fn fly(
             break;
         }
     }
-    engine.finish(rx(rig.t()));
-    deliver(engine, rig, tap);
+    let Ok(_) = drive::finish(engine, rx_time(rig.t()), &mut ToRig { rig, tap });
     progress(1.0);
     recorder.finish(rig.world(), engine.navigator(), duration)
 }
@@ -82,7 +86,7 @@ pub fn fly_seed(
     progress: &mut dyn FnMut(f64),
 ) -> Result<Framed, String> {
     let mut rig = Rig::new(gw, scenario, opts);
-    let mut engine = Engine::new(gw.clone()).map_err(|e| e.to_string())?;
+    let mut engine = Engine::new(gw.clone());
     let flight = fly(&mut engine, &mut rig, record_interval_s, tap, progress);
     Ok(Framed {
         flight,

@@ -12,6 +12,7 @@ use adins::codec::arinc429::Word;
 use adins::codec::catalog::{Catalog, MsgIndex};
 use adins::codec::units;
 use adins::engine::config::GatewayConfig;
+use adins::engine::drive::{self, OwnFrames, Sink};
 use adins::engine::{Engine, RxTime};
 use adins::nav::state::{LAT_ID, LON_ID};
 use adins::rig::commands::CommandReader;
@@ -21,6 +22,7 @@ use adins::sim::scenario::Scenario;
 use adins::sim::scenario_file;
 use adins::wire::fields::reset;
 use std::collections::BTreeMap;
+use std::convert::Infallible;
 use std::path::Path;
 
 pub fn root() -> &'static Path {
@@ -74,6 +76,8 @@ pub struct Loop {
     out: Out,
     /// Gateway frames the engine produced during the last step, with the engine's time stamp.
     pub gw_step: Vec<(f64, Frame)>,
+    /// What the engine sent during the engine call being made (reused: no allocation).
+    sent: Sent,
     /// Frames the engine was given (after the injector).
     pub delivered: u64,
     /// Called with `true` before and `false` after each engine call (allocation counting).
@@ -88,9 +92,20 @@ fn key_t(t: f64) -> i64 {
 }
 
 /// A receive time as a candump log keeps it (µs), so a replay of the recorded bus sees the times
-/// the engine saw.
+/// the engine saw (the engine's own [`drive::rx_time`]).
 pub fn rx_time(t: f64) -> f64 {
-    adins::can::candump::Timestamp::from_secs_f64(t).as_secs_f64()
+    drive::rx_time(t).secs()
+}
+
+/// The engine's frames, as it sends them during one call.
+struct Sent(Vec<(RxTime, Frame)>);
+
+impl Sink for Sent {
+    type Error = Infallible;
+    fn transmit(&mut self, t: RxTime, f: &Frame) -> Result<(), Infallible> {
+        self.0.push((t, *f));
+        Ok(())
+    }
 }
 
 impl Loop {
@@ -101,7 +116,7 @@ impl Loop {
     pub fn with(cfg: GatewayConfig, sc: &Scenario, opts: RigOptions) -> Self {
         let catalog = cfg.catalog.clone();
         let rig = Rig::new(&cfg, sc, opts);
-        let engine = Engine::new(cfg).expect("engine");
+        let engine = Engine::new(cfg);
         Self {
             engine,
             rig,
@@ -110,6 +125,7 @@ impl Loop {
             seq: 0,
             out: Out::default(),
             gw_step: Vec::with_capacity(256),
+            sent: Sent(Vec::with_capacity(256)),
             delivered: 0,
             gate: |_| {},
             bus: None,
@@ -141,10 +157,16 @@ impl Loop {
                         b.push((at, f));
                     }
                     (self.gate)(true);
-                    self.engine.on_frame(RxTime(at), &f);
+                    let Ok(_) = drive::frame(
+                        &mut self.engine,
+                        RxTime(at),
+                        &f,
+                        OwnFrames::Feed,
+                        &mut self.sent,
+                    );
                     (self.gate)(false);
                     // Sent when the engine handled the frame.
-                    self.drain(inj, at);
+                    self.forward(inj, at);
                 }
             }
         }
@@ -152,18 +174,18 @@ impl Loop {
 
     /// Everything the engine has to send, onto the bus at time `at`: the engine's stamp is its
     /// own (tag) time, which a shifted time base moves away from the bus's time.
-    fn drain(&mut self, inj: &mut Injector, at: f64) {
-        loop {
-            (self.gate)(true);
-            let g = self.engine.poll_transmit();
-            (self.gate)(false);
-            let Some((te, g)) = g else { break };
+    fn forward(&mut self, inj: &mut Injector, at: f64) {
+        let sent = std::mem::take(&mut self.sent.0);
+        for &(te, g) in &sent {
             self.gw_step.push((te.secs(), g));
             if let Some(b) = self.bus.as_mut() {
                 b.push((te.secs(), g));
             }
             self.inject(inj, at, Dir::ToRig, g);
         }
+        // The buffer goes back, emptied, keeping its capacity.
+        self.sent.0 = sent;
+        self.sent.0.clear();
     }
 
     /// One rig step: its frames through the injector and the engine; false at the end.
@@ -176,9 +198,9 @@ impl Loop {
         let now = self.rig.t();
         self.pump(inj, now);
         (self.gate)(true);
-        self.engine.handle_timeout(RxTime(rx_time(now)));
+        let Ok(()) = drive::timeout(&mut self.engine, drive::rx_time(now), &mut self.sent);
         (self.gate)(false);
-        self.drain(inj, now);
+        self.forward(inj, now);
         self.pump(inj, now);
         self.rig.step()
     }
@@ -209,8 +231,8 @@ impl Loop {
     /// The driver stops at time `t`: the engine's timers up to then and its final status.
     pub fn finish(&mut self, inj: &mut Injector, t: f64) {
         self.pump(inj, t);
-        self.engine.finish(RxTime(rx_time(t)));
-        self.drain(inj, t);
+        let Ok(()) = drive::finish(&mut self.engine, drive::rx_time(t), &mut self.sent);
+        self.forward(inj, t);
     }
 
     /// The rig INS's true horizontal error now (m).
