@@ -28,6 +28,11 @@
 //!   found through one search path that ends with the defaults built into the binary.
 //!
 //! `nav` and `sim` import nothing from `can`, `codec` or tokio.
+//!
+//! Outside `src/`: `dbc/` the frame catalog, `config/` the gateway configurations, error sources
+//! and scenarios (both built into the binary by `build.rs`), `packaging/` the systemd unit,
+//! logrotate snippet and Grafana dashboard, `vcan-scripts/` the vcan setup, the prerequisite
+//! check and the QEMU runner; `tests/`, `benches/`, and `docs/` (the README says where to start).
 
 pub mod can;
 pub mod cli;

@@ -12,8 +12,8 @@ use std::path::Path;
 
 /// Flights per check, and the first seed. The seeds are fixed in advance: a check of N flights
 /// is a sample, and a set whose initial draws sit 2σ out for the whole flight (seeds 1–30 here:
-/// the initial tilts) fails a consistent filter's per-epoch bounds by chance (README, "A Monte
-/// Carlo that can fail").
+/// the initial tilts) fails a consistent filter's per-epoch bounds by chance (docs/results.md,
+/// the paper's flight: "a set of 30 flights can also fail a consistent filter by chance").
 const RUNS: usize = 30;
 const SEED: u64 = 1000;
 

@@ -73,3 +73,49 @@ fn citations_are_found() {
         vec!["NOTES.md", "docs/wire.md"]
     );
 }
+
+/// The two commands the README opens with, as its first lines after the title.
+const README_OPENING: [&str; 6] = [
+    "# adins",
+    "",
+    "```sh",
+    "cargo run --release -- sim        # the paper's flight end to end (no CAN hardware needed)",
+    "./vcan-scripts/test-all           # the whole test suite, vcan suite included (QEMU guest if no kernel CAN)",
+    "```",
+];
+
+/// The README is the product page: it opens with the two commands, stays short, and sends the
+/// reader on to every document in `docs/`, where the reference and the results live; the
+/// module map is written once, in `src/lib.rs`.
+#[test]
+fn the_readme_opens_with_the_two_commands_and_links_every_document() {
+    let read = |f: &str| std::fs::read_to_string(Path::new(ROOT).join(f)).unwrap();
+    let readme = read("README.md");
+    let opening: Vec<&str> = readme.lines().take(README_OPENING.len()).collect();
+    assert_eq!(
+        opening, README_OPENING,
+        "README.md does not open with the two commands"
+    );
+    let n = readme.lines().count();
+    assert!(
+        n <= 250,
+        "README.md has {n} lines; the reference belongs in docs/"
+    );
+    let mut docs: Vec<String> = std::fs::read_dir(Path::new(ROOT).join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".md"))
+        .collect();
+    docs.sort();
+    assert!(docs.iter().any(|d| d == "results.md"), "{docs:?}");
+    for d in &docs {
+        assert!(
+            readme.contains(&format!("](docs/{d})")),
+            "README.md does not link docs/{d}"
+        );
+    }
+    assert!(
+        !readme.contains("## Layout") && read("src/lib.rs").contains("//! # Layout"),
+        "the module map is kept in src/lib.rs only"
+    );
+}

@@ -148,7 +148,7 @@ fn top_under_tmux_shows_the_gateway_live_and_quits_on_q() {
     ]);
     assert!(!screen.contains("SILENT"), "{screen}");
     assert!(st.engine.resets.sets_sent > 0, "the engine sent no reset");
-    // The README's picture of `top` comes from here (cargo test -- --nocapture).
+    // docs/operations.md's picture of `top` comes from here (cargo test -- --nocapture).
     eprintln!("{screen}");
 
     // A half-written file: the last good status stays, with what went wrong.
