@@ -2,15 +2,9 @@
 //! with the valid ones, and a bad configuration file is refused with its file, line, key and
 //! reason and a non-zero exit.
 
-use std::process::{Command, Output};
+mod common;
 
-fn adins(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_adins"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::{ROOT, TempDir, adins, repo};
 
 fn help(sub: &str) -> String {
     let out = adins(&[sub, "--help"]);
@@ -84,21 +78,15 @@ fn a_bad_value_is_refused_with_the_valid_ones() {
 
 #[test]
 fn a_bad_file_is_refused_with_file_line_key_and_reason() {
-    let dir = std::env::temp_dir().join(format!("adins-cli-choices-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let gw = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/gateway.toml"),
-    )
-    .unwrap()
-    .replace("../dbc/", &format!("{}/dbc/", env!("CARGO_MANIFEST_DIR")))
-    .replace(
-        "nav_config = \"nav.toml\"",
-        &format!(
-            "nav_config = \"{}/config/nav.toml\"",
-            env!("CARGO_MANIFEST_DIR")
-        ),
-    )
-    .replacen("mode = 2 ", "mode = 4 ", 1);
+    let dir = TempDir::new("cli-choices");
+    let gw = std::fs::read_to_string(repo("config/gateway.toml"))
+        .unwrap()
+        .replace("../dbc/", &format!("{ROOT}/dbc/"))
+        .replace(
+            "nav_config = \"nav.toml\"",
+            &format!("nav_config = \"{ROOT}/config/nav.toml\""),
+        )
+        .replacen("mode = 2 ", "mode = 4 ", 1);
     let line = gw.lines().position(|l| l.starts_with("mode = ")).unwrap() + 1;
     let path = dir.join("gateway.toml");
     std::fs::write(&path, &gw).unwrap();
@@ -114,5 +102,4 @@ fn a_bad_file_is_refused_with_file_line_key_and_reason() {
             format!("{p}:{line}: key `filter.mode`: there is no mode 4; the modes are 1, 2, 3");
         assert!(err.contains(&expect), "{args:?}: {err:?} lacks {expect:?}");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }

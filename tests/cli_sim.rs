@@ -1,24 +1,15 @@
 //! `adins sim` as a user runs it: outputs, and refusal of bad input without half-written files.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn adins() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_adins"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("adins-cli-sim-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use common::{TempDir, adins_cmd, repo};
+use std::path::Path;
 
 #[test]
 fn short_run_writes_summary_csv_and_plots() {
-    let out = tmp("ok");
-    let st = adins()
+    let d = TempDir::new("cli-sim-ok");
+    let out = d.join("out");
+    let st = adins_cmd()
         .args([
             "sim",
             "--scenario",
@@ -117,7 +108,6 @@ fn short_run_writes_summary_csv_and_plots() {
             );
         }
     }
-    let _ = std::fs::remove_dir_all(&out);
 }
 
 /// Flag values a new user might try: refused at once with a clear error, not an abort.
@@ -129,7 +119,7 @@ fn flag_limits_are_clear_errors() {
         (&["--smoother-interval=-1"][..], "smoother-interval"),
         (&["--mode", "4"][..], "4"),
     ] {
-        let st = adins()
+        let st = adins_cmd()
             .arg("sim")
             .args(args)
             .args(["--out", "/nonexistent-adins-out"])
@@ -147,10 +137,10 @@ fn flag_limits_are_clear_errors() {
 }
 
 fn refused(args: &[&str], file_text: Option<(&str, &str)>, expect: &[&str]) {
-    let out = tmp(&format!("bad{}", expect[0].len()));
-    let dir = tmp(&format!("in{}", expect.join("").len()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let mut cmd = adins();
+    // The input files, and an output directory that must not appear.
+    let dir = TempDir::new("cli-sim-refused");
+    let out = dir.join("out");
+    let mut cmd = adins_cmd();
     cmd.arg("sim").args(args);
     if let Some((name, text)) = file_text {
         let p = dir.join(name);
@@ -168,16 +158,12 @@ fn refused(args: &[&str], file_text: Option<(&str, &str)>, expect: &[&str]) {
     for e in expect {
         assert!(err.contains(e), "message lacks {e:?}: {err}");
     }
-    assert!(!Path::new(&out).exists(), "wrote output despite the error");
-    let _ = std::fs::remove_dir_all(&dir);
+    assert!(!out.exists(), "wrote output despite the error");
 }
 
 #[test]
 fn bad_scenarios_and_configs_are_refused_with_file_key_and_reason() {
-    let good = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scenarios/short.toml"),
-    )
-    .unwrap();
+    let good = std::fs::read_to_string(repo("config/scenarios/short.toml")).unwrap();
     // A turn with load factor below 1.
     let lf = good.replacen("load_factor = ", "load_factor = 0.5 # was ", 1);
     refused(
@@ -199,9 +185,7 @@ fn bad_scenarios_and_configs_are_refused_with_file_key_and_reason() {
         &["/nonexistent/x.toml"],
     );
     // Error-source config: a negative correlation time and a missing section.
-    let nav =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("config/nav.toml"))
-            .unwrap();
+    let nav = std::fs::read_to_string(repo("config/nav.toml")).unwrap();
     let neg = nav.replacen("markov_tau_s = 3600.0", "markov_tau_s = -1.0", 1);
     refused(
         &[],
@@ -222,8 +206,9 @@ fn bad_scenarios_and_configs_are_refused_with_file_key_and_reason() {
 #[test]
 fn max_error_m_fails_with_exit_3_beyond_the_truth() {
     let run = |limit: &str, name: &str| {
-        let out = tmp(name);
-        let st = adins()
+        let d = TempDir::new(&format!("cli-sim-{name}"));
+        let out = d.join("out");
+        let st = adins_cmd()
             .args([
                 "sim",
                 "--scenario",
@@ -236,9 +221,9 @@ fn max_error_m_fails_with_exit_3_beyond_the_truth() {
             .arg(&out)
             .output()
             .unwrap();
-        (st, out)
+        (st, d)
     };
-    let (st, out) = run("1", "max-err-fail");
+    let (st, d) = run("1", "max-err-fail");
     assert_eq!(
         st.status.code(),
         Some(3),
@@ -247,7 +232,7 @@ fn max_error_m_fails_with_exit_3_beyond_the_truth() {
     );
     assert!(String::from_utf8_lossy(&st.stderr).contains("--max-error-m 1 m"));
     assert!(
-        out.join("summary.json").is_file(),
+        d.join("out/summary.json").is_file(),
         "outputs written all the same"
     );
     let (st, _) = run("1e9", "max-err-pass");

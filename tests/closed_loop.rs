@@ -1,16 +1,14 @@
 //! The loop closed through encoded frames, in process: rig devices → DBC frames → engine →
 //! reset frames → rig INS.
 
+mod common;
+
 use adins::engine::Engine;
 use adins::engine::config::GatewayConfig;
 use adins::rig::closed_loop::{self, Sender};
 use adins::rig::{Rig, RigOptions};
 use adins::sim::scenario_file;
-use std::path::Path;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+use common::{TempDir, adins_cmd, root};
 
 #[test]
 fn short_flight_closes_the_loop_through_frames() {
@@ -61,13 +59,9 @@ fn short_flight_closes_the_loop_through_frames() {
 /// `adins replay` of the log `adins sim --log` wrote gives back the gateway's frames bit for bit.
 #[test]
 fn replay_of_a_sim_log_reproduces_the_gateway_frames() {
-    let dir = std::env::temp_dir().join(format!("adins-replay-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("replay");
     let log = dir.join("bus.log");
-    let bin = env!("CARGO_BIN_EXE_adins");
-    let st = std::process::Command::new(bin)
-        .current_dir(root())
+    let st = adins_cmd()
         .args([
             "sim",
             "-q",
@@ -82,8 +76,7 @@ fn replay_of_a_sim_log_reproduces_the_gateway_frames() {
         .unwrap();
     assert!(st.success());
     let out = dir.join("replay");
-    let st = std::process::Command::new(bin)
-        .current_dir(root())
+    let st = adins_cmd()
         .arg("replay")
         .arg(&log)
         .arg("--out")
@@ -118,8 +111,7 @@ fn replay_of_a_sim_log_reproduces_the_gateway_frames() {
     );
     // A second replay is bit-identical too, states included.
     let out2 = dir.join("replay2");
-    let st = std::process::Command::new(bin)
-        .current_dir(root())
+    let st = adins_cmd()
         .arg("replay")
         .arg(&log)
         .arg("--out")
@@ -134,7 +126,6 @@ fn replay_of_a_sim_log_reproduces_the_gateway_frames() {
             "{f}"
         );
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The paper's flight through frames: the same navigation result as the direct simulation

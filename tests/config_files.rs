@@ -3,16 +3,15 @@
 //! reason; the navigation choices have the same names in files, on the command line and in
 //! reports.
 
+mod common;
+
 use adins::config::{ConfigError, ConfigSource};
 use adins::engine::config::GatewayConfig;
 use adins::nav::navigator::{ErrorModel, Mode};
 use adins::nav::params::{ErrorSources, WindModelId};
 use adins::sim::scenario_file;
+use common::root;
 use std::path::{Path, PathBuf};
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {

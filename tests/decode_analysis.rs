@@ -1,44 +1,21 @@
 //! `adins decode` for analysis: CSV per frame and per source cycle, filters, single-line text,
 //! candump screen output, JSON direction and timestamps, 20-bit words, exit codes.
 
-use std::io::{Read, Write};
-use std::process::{Command, Output, Stdio};
+mod common;
+
+use std::io::Read;
+use std::process::{Output, Stdio};
 
 use adins::can::candump::{Direction, Iface, LogRecord, LogWriter, Timestamp};
 use adins::codec::Catalog;
 use serde_json::Value;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn adins(args: &[&str], stdin: &[u8]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_adins"))
-        .current_dir(ROOT)
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // Written from another thread: a large input and output would otherwise fill both pipes.
-    // A refused input may close stdin early: a failed write is then expected.
-    let mut pipe = child.stdin.take().unwrap();
-    let input = stdin.to_vec();
-    let writer = std::thread::spawn(move || {
-        let _ = pipe.write_all(&input);
-    });
-    let out = child.wait_with_output().unwrap();
-    writer.join().unwrap();
-    out
-}
+use common::{ROOT, TempDir, adins, adins_cmd, adins_stdin, text};
 
 fn decode(args: &[&str], stdin: &[u8]) -> Output {
     let mut a = vec!["decode"];
     a.extend_from_slice(args);
-    adins(&a, stdin)
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
+    adins_stdin(&a, stdin)
 }
 
 fn catalog() -> Catalog {
@@ -377,8 +354,7 @@ fn a_full_disk_is_an_error() {
         .write(true)
         .open("/dev/full")
         .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_adins"))
-        .current_dir(ROOT)
+    let out = adins_cmd()
         .args(["decode", "tests/fixtures/candump-L.log"])
         .stdout(full)
         .output()
@@ -396,9 +372,10 @@ fn a_full_disk_is_an_error() {
 fn a_closed_pipe_ends_the_run_quietly() {
     let cat = catalog();
     let one = line(&cat, "INS_LAT", &[("LAT_DATA", 35.0)], T0);
-    let log = std::env::temp_dir().join(format!("adins-epipe-{}.log", std::process::id()));
+    let dir = TempDir::new("epipe");
+    let log = dir.join("epipe.log");
     std::fs::write(&log, one.repeat(200_000)).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_adins"))
+    let mut child = adins_cmd()
         .args(["decode", "--format", "json"])
         .arg(&log)
         .stdout(Stdio::piped())
@@ -409,7 +386,6 @@ fn a_closed_pipe_ends_the_run_quietly() {
     let mut first = [0u8; 100];
     child.stdout.take().unwrap().read_exact(&mut first).unwrap();
     let out = child.wait_with_output().unwrap();
-    let _ = std::fs::remove_file(&log);
     assert!(first.starts_with(b"{\"t\":"));
     assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
     assert_eq!(text(&out.stderr), "");
@@ -434,7 +410,7 @@ fn the_merged_dbc_decodes_like_the_device_files() {
 
 #[test]
 fn help_lists_the_exit_codes() {
-    let out = adins(&["--help"], b"");
+    let out = adins(&["--help"]);
     let t = text(&out.stdout);
     for want in [
         "Exit status",
@@ -445,10 +421,7 @@ fn help_lists_the_exit_codes() {
     ] {
         assert!(t.contains(want), "{t}");
     }
-    assert_eq!(
-        adins(&["decode", "--no-such-flag"], b"").status.code(),
-        Some(2)
-    );
+    assert_eq!(adins(&["decode", "--no-such-flag"]).status.code(), Some(2));
     assert_eq!(decode(&["--wide"], b"").status.code(), Some(2));
 }
 
@@ -624,7 +597,8 @@ fn threads_give_the_output_of_one_thread_in_input_order() {
             log += &line(&cat, &m.name, &[], T0 + i);
         }
     }
-    let path = std::env::temp_dir().join(format!("adins-threads-{}.log", std::process::id()));
+    let dir = TempDir::new("threads");
+    let path = dir.join("threads.log");
     std::fs::write(&path, &log).unwrap();
     let run = |threads: &str, format: &str| {
         let out = decode(
@@ -657,5 +631,4 @@ fn threads_give_the_output_of_one_thread_in_input_order() {
     // Through a pipe (stdin) as well.
     let piped = decode(&["--format", "json", "--threads", "3"], log.as_bytes());
     assert!(piped.stdout == run("1", "json").stdout);
-    let _ = std::fs::remove_file(&path);
 }

@@ -1,26 +1,18 @@
 //! `adins decode` on good, bad and hostile input.
 
-use std::io::Write;
-use std::process::{Command, Output, Stdio};
+mod common;
+
+use std::process::Output;
 
 use adins::can::candump::{Iface, LogRecord, LogWriter, Timestamp};
 use adins::codec::Catalog;
+use common::{ROOT, TempDir, adins_stdin};
 use serde_json::Value;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
 fn decode(args: &[&str], stdin: &[u8]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_adins"))
-        .current_dir(ROOT)
-        .arg("decode")
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(stdin).unwrap();
-    child.wait_with_output().unwrap()
+    let mut a = vec!["decode"];
+    a.extend_from_slice(args);
+    adins_stdin(&a, stdin)
 }
 
 fn good_line(name: &str, tweak: impl FnOnce(&adins::codec::MessageDef, &mut Vec<f64>)) -> String {
@@ -157,8 +149,7 @@ fn text_output_names_labels_ssm_and_units() {
 
 #[test]
 fn dbc_errors_and_unreadable_input_fail_with_a_location() {
-    let dir = std::env::temp_dir().join(format!("adins-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = TempDir::new("decode-cli");
     let bad = dir.join("broken.dbc");
     std::fs::write(
         &bad,
@@ -173,7 +164,6 @@ fn dbc_errors_and_unreadable_input_fail_with_a_location() {
     let out = decode(&["/nonexistent/log"], b"");
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("cannot open /nonexistent/log"));
-    let _ = std::fs::remove_dir_all(dir);
 }
 
 #[test]

@@ -2,13 +2,10 @@
 //! every subcommand. The subcommand list is read from `adins --help`, so a new subcommand is
 //! covered without touching this test.
 
-use std::process::{Command, Output};
+mod common;
 
-const BIN: &str = env!("CARGO_BIN_EXE_adins");
-
-fn adins(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().unwrap()
-}
+use common::{TempDir, adins};
+use std::process::Command;
 
 fn stdout_of(args: &[&str]) -> String {
     let out = adins(args);
@@ -67,7 +64,8 @@ fn completions_name_every_subcommand_in_every_shell() {
 #[test]
 fn bash_completion_script_is_valid_bash() {
     let script = stdout_of(&["completions", "bash"]);
-    let path = std::env::temp_dir().join(format!("adins-completion-{}.bash", std::process::id()));
+    let dir = TempDir::new("completion");
+    let path = dir.join("adins.bash");
     std::fs::write(&path, &script).unwrap();
     // Sourcing it defines the function and registers it with `complete`.
     let out = Command::new("bash")
@@ -75,7 +73,6 @@ fn bash_completion_script_is_valid_bash() {
         .arg(format!(". {} && complete -p adins", path.display()))
         .output()
         .unwrap();
-    std::fs::remove_file(&path).unwrap();
     assert!(
         out.status.success(),
         "{}",
@@ -110,10 +107,8 @@ fn man_page_names_every_subcommand() {
 
 #[test]
 fn man_out_writes_one_page_per_subcommand() {
-    let dir = std::env::temp_dir().join(format!("adins-man-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let listed = stdout_of(&["man", "--out", dir.to_str().unwrap()]);
+    let dir = TempDir::new("man");
+    let listed = stdout_of(&["man", "--out", dir.path().to_str().unwrap()]);
     let mut expected = vec!["adins.1".to_string()];
     expected.extend(subcommands().iter().map(|s| format!("adins-{s}.1")));
     for name in &expected {
@@ -143,7 +138,6 @@ fn man_out_writes_one_page_per_subcommand() {
         sim.contains("monte\\-carlo"),
         "adins-sim.1 lacks its options"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

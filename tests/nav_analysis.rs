@@ -1,6 +1,8 @@
 //! The coarse alignment's covariance, the pure-INS baseline from the same start, the
 //! post-flight smoother and the covariance health check, on the short scenario.
 
+mod common;
+
 use adins::nav::navigator::{Mode, Navigator, NavigatorConfig};
 use adins::nav::params::{ErrorSources, si};
 use adins::nav::sensors::InsSample;
@@ -9,12 +11,8 @@ use adins::sim::experiment;
 use adins::sim::flight::{self, FlightConfig, SnapshotKind};
 use adins::sim::scenario::Scenario;
 use adins::sim::scenario_file;
+use common::root;
 use nalgebra::Vector3;
-use std::path::Path;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn sources() -> ErrorSources {
     ErrorSources::load(&root().join("config/nav.toml")).unwrap()

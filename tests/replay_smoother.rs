@@ -5,20 +5,13 @@
 
 mod common;
 
-use common::daemon::{ADINS, TestDir, repo};
-use std::process::Command;
-
-fn adins() -> Command {
-    let mut c = Command::new(ADINS);
-    c.current_dir(repo("."));
-    c
-}
+use common::{TempDir, adins_cmd};
 
 #[test]
 fn a_replayed_session_is_smoothed_and_the_smoother_is_surer_than_the_filter() {
-    let d = TestDir::new("replay-smoother");
+    let d = TempDir::new("replay-smoother");
     let log = d.join("bus.log");
-    let st = adins()
+    let st = adins_cmd()
         .args(["sim", "--quiet", "--scenario", "short", "--out"])
         .arg(d.join("sim"))
         .arg("--log")
@@ -31,7 +24,7 @@ fn a_replayed_session_is_smoothed_and_the_smoother_is_surer_than_the_filter() {
         String::from_utf8_lossy(&st.stderr)
     );
     let out = d.join("replay");
-    let st = adins()
+    let st = adins_cmd()
         .arg("replay")
         .arg(&log)
         .args(["--smoother-interval", "10", "--out"])
@@ -87,7 +80,7 @@ fn a_replayed_session_is_smoothed_and_the_smoother_is_surer_than_the_filter() {
             assert!(rows[1][s] < 0.9 * rows[1][f], "{q}: no gain from smoothing");
         }
     }
-    let st = adins()
+    let st = adins_cmd()
         .arg("replay")
         .arg(&log)
         .args(["--smoother-interval", "-1", "--out"])

@@ -7,6 +7,8 @@
 //! Needs Debian's `chromium` (vcan-scripts/check-prereqs installs it when run as root, as CI
 //! does); without it the browser test fails and says so, it never passes silently.
 
+mod common;
+
 use adins::can::candump::{LogReader, LogRecord, LogWriter, Timestamp};
 use adins::engine::Engine;
 use adins::engine::config::GatewayConfig;
@@ -14,25 +16,11 @@ use adins::rig::closed_loop::{self, Sender};
 use adins::rig::truth::TruthWriter;
 use adins::rig::{Rig, RigOptions};
 use adins::sim::scenario_file;
+use common::{TempDir, adins, repo, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
-
-const ADINS: &str = env!("CARGO_BIN_EXE_adins");
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(ROOT).join(p)
-}
-
-fn adins(args: &[&str]) -> Output {
-    Command::new(ADINS).args(args).output().expect("run adins")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 struct Fixture {
     dir: PathBuf,
@@ -154,12 +142,10 @@ fn browse(page: &Path, mode: &str) -> (String, Vec<String>) {
     // machine failed to fork their GPU process (seen once, "Zygote could not fork").
     static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let _one = ONE.lock().unwrap_or_else(|e| e.into_inner());
-    let profile = std::env::temp_dir().join(format!(
-        "adins-chromium-{}-{}",
-        std::process::id(),
+    let profile = TempDir::new(&format!(
+        "chromium-{}",
         page.file_name().unwrap().to_string_lossy()
     ));
-    let _ = std::fs::remove_dir_all(&profile);
     let out = Command::new(chromium())
         .args([
             "--headless",
@@ -176,12 +162,12 @@ fn browse(page: &Path, mode: &str) -> (String, Vec<String>) {
             // No name resolves: anything the page tried to fetch would fail and be logged.
             "--host-resolver-rules=MAP * ~NOTFOUND",
         ])
-        .arg(format!("--user-data-dir={}", profile.display()))
+        .arg(format!("--user-data-dir={}", profile.path().display()))
         .arg(mode)
         .arg(format!("file://{}", page.display()))
         .output()
         .expect("run chromium");
-    let _ = std::fs::remove_dir_all(&profile);
+    drop(profile);
     assert!(out.status.success(), "chromium: {}", text(&out.stderr));
     let console = text(&out.stderr)
         .lines()
@@ -700,8 +686,7 @@ fn a_faulty_log_shows_its_rejections_and_health_on_the_timeline() {
 #[test]
 #[ignore = "needs the vcan suite's export: run by vcan-scripts/test-all"]
 fn the_vcan_loop_sessions_report_renders_in_chromium() {
-    let page =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(".cache/vcan/export/report-vcan-loop.html");
+    let page = repo(".cache/vcan/export/report-vcan-loop.html");
     assert!(
         page.is_file(),
         "{}: not there (the vcan suite exports it)",

@@ -2,6 +2,8 @@
 //! (level-flight) error model against the complete one, and what modes 1 and 3 make of the
 //! flux valve in the turns.
 
+mod common;
+
 use adins::nav::navigator::{ErrorModel, Mode, NavigatorConfig};
 use adins::nav::params::{ErrorSources, WindModelId};
 use adins::sim::experiment::{self, Experiment};
@@ -9,12 +11,8 @@ use adins::sim::flight::FlightConfig;
 use adins::sim::report::{self, Meta, Summary};
 use adins::sim::scenario::Scenario;
 use adins::sim::scenario_file;
-use std::path::Path;
+use common::root;
 use std::sync::OnceLock;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn sources() -> ErrorSources {
     ErrorSources::load(&root().join("config/nav.toml")).expect("config/nav.toml")

@@ -1,7 +1,7 @@
 //! Helpers for tests that run the gateway daemon (`adins run`) on vcan interfaces; reusable by
 //! the closed-loop daemon + rig tests.
 //!
-//! - [`TestDir`]: a scratch directory under the system temp dir, removed on drop.
+//! - [`TestDir`]: the shared [`TempDir`](super::fs::TempDir), a scratch directory removed on drop.
 //! - [`Buses`] and [`write_config`]: a copy of `config/gateway.toml` with its `[bus]` section
 //!   set to given interfaces (DBC and nav paths made absolute so the copy works anywhere).
 //! - [`GatewayDaemon`]: spawns `adins run` with `--status-json` (and optionally `--record`),
@@ -10,7 +10,7 @@
 //!   rig's device writer from the mapping the config names, exactly as a rig would send them.
 //! - [`FrameSender`]: a blocking raw CAN socket that sends our `Frame`s (also error frames).
 //! - [`Candump`]: `candump -L` on an interface, started only once it listens.
-#![allow(dead_code)] // Each test binary uses its own subset of these helpers.
+#![allow(dead_code, unused_imports)] // Each test binary uses its own subset of these helpers.
 
 use super::vcan::{Background, can_receivers, wait_until};
 use adins::can::frame::Frame;
@@ -23,40 +23,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Duration;
 
-/// The adins binary cargo built for these tests.
-pub const ADINS: &str = env!("CARGO_BIN_EXE_adins");
-
-/// A path in the repository.
-pub fn repo(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
-}
-
-/// A scratch directory, removed (with its contents) when dropped.
-pub struct TestDir(PathBuf);
-
-impl TestDir {
-    /// `$TMPDIR/adins-<name>-<pid>`, emptied if it exists.
-    pub fn new(name: &str) -> Self {
-        let p = std::env::temp_dir().join(format!("adins-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&p);
-        std::fs::create_dir_all(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-        TestDir(p)
-    }
-
-    pub fn path(&self) -> &Path {
-        &self.0
-    }
-
-    pub fn join(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for TestDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+// The shared helpers, under the names the daemon's tests import them by.
+pub use super::bin::ADINS;
+pub use super::fs::{TempDir as TestDir, repo};
 
 /// The `[bus]` section of a gateway config.
 #[derive(Debug, Clone)]

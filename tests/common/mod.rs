@@ -1,4 +1,14 @@
-//! Shared helpers for integration tests. Each submodule documents itself.
+//! Shared helpers for integration tests. Each submodule documents itself; the ones every kind of
+//! test needs are re-exported here: the `adins` binary run from the repository's root
+//! ([`adins`], [`adins_cmd`], [`adins_stdin`]), the root itself ([`root`], [`repo`]) and
+//! [`TempDir`].
+#![allow(unused_imports)] // Each test binary uses its own subset of these helpers.
+
+pub mod bin;
 pub mod daemon;
+pub mod fs;
 pub mod tmux;
 pub mod vcan;
+
+pub use bin::{ADINS, adins, adins_cmd, adins_stdin, text};
+pub use fs::{ROOT, TempDir, repo, root};
