@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{TempDir, adins};
+use common::{TempDir, adins, require_tool};
 use std::process::Command;
 
 fn stdout_of(args: &[&str]) -> String {
@@ -111,6 +111,7 @@ fn man_out_writes_one_page_per_subcommand() {
     let listed = stdout_of(&["man", "--out", dir.path().to_str().unwrap()]);
     let mut expected = vec!["adins.1".to_string()];
     expected.extend(subcommands().iter().map(|s| format!("adins-{s}.1")));
+    let groff = require_tool("groff");
     for name in &expected {
         let path = dir.join(name);
         let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -119,13 +120,14 @@ fn man_out_writes_one_page_per_subcommand() {
             listed.contains(path.to_str().unwrap()),
             "{name} not listed:\n{listed}"
         );
-        // Rendered as a man page where groff is installed (it is on Debian with man-db);
+        // Rendered as a man page by groff (Debian's groff-base, which man-db needs);
         // -P-cbou: plain text, no overstrike bold, so the section title reads as "NAME".
-        if let Ok(out) = Command::new("groff")
-            .args(["-man", "-Tutf8", "-P-cbou"])
-            .arg(&path)
-            .output()
-        {
+        if groff {
+            let out = Command::new("groff")
+                .args(["-man", "-Tutf8", "-P-cbou"])
+                .arg(&path)
+                .output()
+                .unwrap();
             assert!(out.status.success(), "groff failed on {name}");
             assert!(
                 String::from_utf8_lossy(&out.stdout).contains("NAME"),

@@ -6,12 +6,18 @@
 //! ($ADINS_CONFIG, ./, $XDG_CONFIG_HOME/adins); a flag naming a missing file is an error, never
 //! the built-in copy; `adins config export` writes the defaults as the repository has them and
 //! refuses to overwrite; the binary holds no path of the checkout it was built from.
+//!
+//! `/etc/adins` is searched before the built-in files, and no variable takes it off the search
+//! path: on a machine where it holds configuration, the built-in files' test runs on an exact
+//! copy of them in `$ADINS_CONFIG` instead (and says so), so every check still runs.
 
+mod common;
+
+use common::{ADINS, ROOT, TempDir};
+use std::ffi::OsString;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
-
-const BIN: &str = env!("CARGO_BIN_EXE_adins");
 
 /// Copying the binary holds a writable descriptor on it; a child forked by another test thread
 /// meanwhile inherits it until its own exec, and executing the copy then fails with "Text file
@@ -23,21 +29,21 @@ fn spawning() -> std::sync::RwLockReadGuard<'static, ()> {
     EXEC.read()
         .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 /// A temporary install root, home, XDG config home and working directory.
 struct Sandbox {
-    dir: PathBuf,
+    dir: TempDir,
     bin: PathBuf,
     home: PathBuf,
     xdg: PathBuf,
     work: PathBuf,
+    /// `$ADINS_CONFIG` for every command, when set.
+    config_root: Option<OsString>,
 }
 
 impl Sandbox {
     fn new(tag: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("adins-install-{tag}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = TempDir::new(&format!("install-{tag}"));
         let (home, xdg, work) = (dir.join("home"), dir.join("xdg"), dir.join("work"));
         for d in [&home, &xdg, &work, &dir.join("root/bin")] {
             std::fs::create_dir_all(d).unwrap();
@@ -51,7 +57,7 @@ impl Sandbox {
             let _copying = EXEC
                 .write()
                 .unwrap_or_else(std::sync::PoisonError::into_inner);
-            std::fs::copy(BIN, &bin).unwrap();
+            std::fs::copy(ADINS, &bin).unwrap();
         }
         Sandbox {
             dir,
@@ -59,7 +65,29 @@ impl Sandbox {
             home,
             xdg,
             work,
+            config_root: None,
         }
+    }
+
+    /// Where `/etc/adins` holds configuration, searched before the built-in files: the
+    /// built-in files exported into a root of the sandbox's own, made `$ADINS_CONFIG` for
+    /// every command, so what runs is exactly the built-in set; that root, if so.
+    fn shield_from_system_config(&mut self) -> Option<PathBuf> {
+        let there = ["/etc/adins/config", "/etc/adins/dbc"]
+            .iter()
+            .any(|p| Path::new(p).exists());
+        if !there {
+            return None;
+        }
+        let root = self.dir.join("built-in-copy");
+        self.ok(&["config", "export", root.to_str().unwrap()]);
+        eprintln!(
+            "/etc/adins holds config/ or dbc/, searched before the built-in files: running on \
+             their copy in ADINS_CONFIG={}",
+            root.display()
+        );
+        self.config_root = Some(root.clone().into());
+        Some(root)
     }
 
     /// The installed binary in the working directory, with only PATH, HOME and
@@ -73,6 +101,9 @@ impl Sandbox {
             .env("HOME", &self.home)
             .env("XDG_CONFIG_HOME", &self.xdg)
             .stdin(Stdio::null());
+        if let Some(r) = &self.config_root {
+            c.env("ADINS_CONFIG", r);
+        }
         c
     }
 
@@ -106,24 +137,6 @@ impl Sandbox {
     }
 }
 
-impl Drop for Sandbox {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-/// `/etc/adins` comes before the built-in files; where it holds configuration the built-in
-/// files cannot be seen, so the tests that need them say so and stop.
-fn system_config_in_the_way() -> bool {
-    let there = ["/etc/adins/config", "/etc/adins/dbc"]
-        .iter()
-        .any(|p| Path::new(p).exists());
-    if there {
-        eprintln!("SKIPPED: /etc/adins holds config/ or dbc/, searched before the built-in files");
-    }
-    there
-}
-
 fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let p = entry.unwrap().path();
@@ -153,20 +166,36 @@ fn repository_files() -> Vec<PathBuf> {
 
 #[test]
 fn sim_decode_replay_and_check_run_on_the_built_in_files_from_an_empty_directory() {
-    if system_config_in_the_way() {
-        return;
-    }
-    let s = Sandbox::new("empty");
+    let mut s = Sandbox::new("empty");
+    let wants: Vec<String> = match s.shield_from_system_config() {
+        None => [
+            "<built-in>/config/gateway.toml: OK",
+            "gateway config   <built-in>/config/gateway.toml (--config gateway: built in; not in config/gateway.toml, ",
+            "nav config       <built-in>/config/nav.toml",
+            "dbc              <built-in>/dbc/adc.dbc",
+            "decode's DBC set <built-in>/dbc: 4 files (built in",
+            "scenarios        built in: fighter, short, vcan",
+        ]
+        .map(String::from)
+        .into(),
+        Some(root) => {
+            let r = root.display();
+            vec![
+                format!("{r}/config/gateway.toml: OK"),
+                format!("gateway config   {r}/config/gateway.toml (--config gateway: $ADINS_CONFIG)"),
+                format!("nav config       {r}/config/nav.toml"),
+                format!("dbc              {r}/config/../dbc/adc.dbc"),
+                format!("decode's DBC set {r}/dbc: 4 files ($ADINS_CONFIG)"),
+                "scenarios        $ADINS_CONFIG: fighter, short, vcan".into(),
+            ]
+        }
+    };
     let check = s.ok(&["check"]);
-    for want in [
-        "<built-in>/config/gateway.toml: OK",
-        "gateway config   <built-in>/config/gateway.toml (--config gateway: built in; not in config/gateway.toml, ",
-        "nav config       <built-in>/config/nav.toml",
-        "dbc              <built-in>/dbc/adc.dbc",
-        "decode's DBC set <built-in>/dbc: 4 files (built in",
-        "scenarios        built in: fighter, short, vcan",
-    ] {
-        assert!(check.contains(want), "check lacks {want:?}:\n{check}");
+    for want in &wants {
+        assert!(
+            check.contains(want.as_str()),
+            "check lacks {want:?}:\n{check}"
+        );
     }
     // The user's roots are listed where the environment puts them.
     assert!(
@@ -245,9 +274,7 @@ fn sim_decode_replay_and_check_run_on_the_built_in_files_from_an_empty_directory
 
 #[test]
 fn files_in_the_search_path_override_the_built_in_ones_in_order() {
-    if system_config_in_the_way() {
-        return;
-    }
+    // All of it is found before /etc/adins, whatever that holds.
     let s = Sandbox::new("override");
     // The working directory: the defaults exported, the gateway's mode and the short
     // scenario's name changed.
@@ -442,7 +469,7 @@ fn config_export_writes_the_repository_files_and_refuses_to_overwrite() {
 
 #[test]
 fn the_binary_holds_no_path_of_the_checkout() {
-    let bytes = std::fs::read(BIN).unwrap();
+    let bytes = std::fs::read(ADINS).unwrap();
     let root = ROOT.as_bytes();
     let at = memchr::memmem::find(&bytes, root);
     assert!(

@@ -4,20 +4,14 @@
 //! `adins decode MISSING` is the probe: it runs on any host (no CAN), logs the set-up line at
 //! debug, and fails with an error, so stderr holds both a log event and the fatal error.
 
+mod common;
+
+use common::{ADINS, ROOT, TempDir, adins_cmd, require_tool};
 use std::fs::File;
 use std::os::unix::fs::MetadataExt;
-use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-const BIN: &str = env!("CARGO_BIN_EXE_adins");
 const MISSING: &str = "/nonexistent/adins-logging-probe.log";
-
-fn tmp_file(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("adins-logging-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
 
 /// Runs `adins ARGS` with stderr into a file; returns (status, stderr bytes).
 fn run_to_file(
@@ -25,11 +19,11 @@ fn run_to_file(
     args: &[&str],
     env: &[(&str, &str)],
 ) -> (std::process::ExitStatus, Vec<u8>) {
-    let path = tmp_file(name);
+    let dir = TempDir::new(&format!("logging-{name}"));
+    let path = dir.join(name);
     let file = File::create(&path).unwrap();
-    let mut cmd = Command::new(BIN);
-    cmd.current_dir(ROOT)
-        .args(args)
+    let mut cmd = adins_cmd();
+    cmd.args(args)
         .env_remove("NO_COLOR")
         .env_remove("JOURNAL_STREAM")
         .stdin(Stdio::null())
@@ -70,12 +64,12 @@ fn text_logs_to_a_file_carry_no_ansi_escapes() {
 #[test]
 fn text_logs_are_coloured_on_a_terminal_unless_no_color() {
     // util-linux script(1) gives the child a pty as stdin/stdout/stderr.
-    if Command::new("script").arg("--version").output().is_err() {
-        eprintln!("NOT CHECKED: script(1) is not installed, so colour on a terminal is not tested");
+    if !require_tool("script") {
+        eprintln!("NOT CHECKED: colour on a terminal");
         return;
     }
     let pty = |no_color: bool| -> Vec<u8> {
-        let inner = format!("env RUST_LOG=debug {BIN} decode {MISSING}");
+        let inner = format!("env RUST_LOG=debug {ADINS} decode {MISSING}");
         let mut cmd = Command::new("script");
         cmd.current_dir(ROOT)
             .args(["-q", "-e", "-c", &inner, "/dev/null"])
@@ -169,11 +163,11 @@ fn rust_log_still_filters() {
 fn text_on_the_journal_has_priorities_and_no_timestamp() {
     // JOURNAL_STREAM naming the file stderr goes to is what systemd sets for a service whose
     // stderr is the journal; a stale value (another inode) must not change anything.
-    let path = tmp_file("journal.err");
+    let dir = TempDir::new("logging-journal");
+    let path = dir.join("journal.err");
     let probe = |value: String| -> String {
         let file = File::create(&path).unwrap();
-        let status = Command::new(BIN)
-            .current_dir(ROOT)
+        let status = adins_cmd()
             .args(["decode", MISSING])
             .env("RUST_LOG", "debug")
             .env("JOURNAL_STREAM", value)
@@ -219,7 +213,7 @@ fn text_on_the_journal_has_priorities_and_no_timestamp() {
 
 #[test]
 fn a_bad_log_format_is_refused() {
-    let out: Output = Command::new(BIN)
+    let out: Output = adins_cmd()
         .args(["--log-format", "xml", "decode", MISSING])
         .output()
         .unwrap();

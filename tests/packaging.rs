@@ -1,19 +1,20 @@
 //! packaging/: the systemd unit and the logrotate snippet.
 //!
-//! The unit's key lines are always checked by parsing it, and its ExecStart arguments against
-//! the binary's own command line. `systemd-analyze verify` runs where it is installed (Debian
-//! package `systemd`); where it is not, the test says so in its output: nothing claims a
-//! verification that did not run. Likewise `logrotate` for the snippet.
+//! The unit's key lines are checked by parsing it, and its ExecStart arguments against the
+//! binary's own command line; `systemd-analyze verify` checks the unit (Debian package
+//! `systemd`, with `man-db` for its Documentation= pages) and `logrotate` runs the snippet. A
+//! tool that is missing fails its test: nothing claims a verification that did not run
+//! (`ADINS_SKIP_MISSING_TOOLS=1` skips it instead, and the test says so).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{ADINS, TempDir, repo, require_tool};
 use std::process::Command;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-const BIN: &str = env!("CARGO_BIN_EXE_adins");
 const INSTALLED_BIN: &str = "/usr/local/bin/adins";
 
 fn unit_text() -> String {
-    std::fs::read_to_string(Path::new(ROOT).join("packaging/adins.service")).unwrap()
+    std::fs::read_to_string(repo("packaging/adins.service")).unwrap()
 }
 
 /// `key=value` assignments of one section, in order (comments and blank lines skipped).
@@ -50,13 +51,6 @@ fn one<'a>(sec: &'a [(String, String)], key: &str) -> &'a str {
         [v] => v,
         other => panic!("{key}: expected one assignment, found {other:?}"),
     }
-}
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("adins-pkg-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 #[test]
@@ -110,7 +104,7 @@ fn unit_exec_start_is_a_valid_command_line() {
     let text = unit_text();
     let svc = section(&text, "Service");
     let exec: Vec<&str> = one(&svc, "ExecStart").split_whitespace().collect();
-    let out = Command::new(BIN)
+    let out = Command::new(ADINS)
         .args(&exec[1..])
         .arg("--help")
         .output()
@@ -121,7 +115,7 @@ fn unit_exec_start_is_a_valid_command_line() {
         &exec[1..],
         String::from_utf8_lossy(&out.stderr)
     );
-    let probe = Command::new(BIN)
+    let probe = Command::new(ADINS)
         .args(["run", "--no-such-flag", "--help"])
         .output()
         .unwrap();
@@ -133,25 +127,25 @@ fn unit_exec_start_is_a_valid_command_line() {
 
 #[test]
 fn unit_passes_systemd_analyze_verify() {
-    let Ok(version) = Command::new("systemd-analyze").arg("--version").output() else {
+    if !require_tool("systemd-analyze") {
         eprintln!(
-            "NOT VERIFIED: systemd-analyze is not installed (Debian package `systemd`); \
-             packaging/adins.service was checked by parsing only (unit_key_lines)"
-        );
-        return;
-    };
-    if !version.status.success() {
-        eprintln!(
-            "NOT VERIFIED: systemd-analyze --version failed here ({}); packaging/adins.service \
-             was checked by parsing only (unit_key_lines)",
-            String::from_utf8_lossy(&version.stderr).trim()
+            "NOT VERIFIED: packaging/adins.service was checked by parsing only (unit_key_lines)"
         );
         return;
     }
+    let version = Command::new("systemd-analyze")
+        .arg("--version")
+        .output()
+        .unwrap();
+    assert!(
+        version.status.success(),
+        "systemd-analyze --version failed: {}",
+        String::from_utf8_lossy(&version.stderr).trim()
+    );
     // verify checks that ExecStart's binary exists and that the Documentation= man page is
     // installed: point the copy at the built binary, and install the generated pages under a
     // MANPATH. Everything else is the file as shipped.
-    let dir = temp_dir("verify");
+    let dir = TempDir::new("pkg-verify");
     let text = unit_text();
     assert!(text.contains(&format!("ExecStart={INSTALLED_BIN} ")));
     let unit = dir.join("adins.service");
@@ -159,13 +153,13 @@ fn unit_passes_systemd_analyze_verify() {
         &unit,
         text.replace(
             &format!("ExecStart={INSTALLED_BIN} "),
-            &format!("ExecStart={BIN} "),
+            &format!("ExecStart={ADINS} "),
         ),
     )
     .unwrap();
     let man1 = dir.join("man/man1");
     std::fs::create_dir_all(&man1).unwrap();
-    let st = Command::new(BIN)
+    let st = Command::new(ADINS)
         .args(["man", "--out"])
         .arg(&man1)
         .output()
@@ -173,8 +167,8 @@ fn unit_passes_systemd_analyze_verify() {
     assert!(st.status.success());
     let mut verify = Command::new("systemd-analyze");
     verify.arg("verify");
-    if Command::new("man").arg("--version").output().is_err() {
-        eprintln!("man is not installed: Documentation=man:adins-run(1) not checked (--man=no)");
+    if !require_tool("man") {
+        eprintln!("Documentation=man:adins-run(1) not checked (--man=no)");
         verify.arg("--man=no");
     }
     let out = verify
@@ -201,12 +195,11 @@ fn unit_passes_systemd_analyze_verify() {
             .next()
             .unwrap_or("")
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn logrotate_snippet_rotates_without_creating_the_file() {
-    let text = std::fs::read_to_string(Path::new(ROOT).join("packaging/adins.logrotate")).unwrap();
+    let text = std::fs::read_to_string(repo("packaging/adins.logrotate")).unwrap();
     assert!(text.contains("/var/log/adins/*.log {"), "{text}");
     assert!(text.lines().any(|l| l.trim() == "nocreate"));
     let post: Vec<&str> = text
@@ -222,17 +215,14 @@ fn logrotate_snippet_rotates_without_creating_the_file() {
             && l.contains("adins.service")),
         "postrotate does not send SIGHUP: {post:?}"
     );
-    if Command::new("logrotate").arg("--version").output().is_err() {
-        eprintln!(
-            "NOT RUN: logrotate is not installed (Debian package `logrotate`); \
-             packaging/adins.logrotate was checked by parsing only"
-        );
+    if !require_tool("logrotate") {
+        eprintln!("NOT RUN: packaging/adins.logrotate was checked by parsing only");
         return;
     }
     // A forced rotation of a copy pointed at a temporary directory: the record is renamed and
     // not re-created (the daemon does that on SIGHUP). The postrotate command is the shipped
     // one; with no adins.service running it fails, and `|| true` keeps that quiet.
-    let dir = temp_dir("logrotate");
+    let dir = TempDir::new("pkg-logrotate");
     let logs = dir.join("log");
     std::fs::create_dir_all(&logs).unwrap();
     std::fs::write(logs.join("gateway.log"), "(1.000000) vcan0 123#00\n").unwrap();
@@ -259,5 +249,4 @@ fn logrotate_snippet_rotates_without_creating_the_file() {
         !logs.join("gateway.log").exists(),
         "logrotate created the file"
     );
-    std::fs::remove_dir_all(&dir).unwrap();
 }

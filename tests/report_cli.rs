@@ -5,7 +5,8 @@
 //! engine that never navigated.
 //!
 //! Needs Debian's `chromium` (vcan-scripts/check-prereqs installs it when run as root, as CI
-//! does); without it the browser test fails and says so, it never passes silently.
+//! does); without it the browser tests fail and say so, they never pass silently
+//! (`ADINS_SKIP_MISSING_TOOLS=1` skips the browser's checks instead, saying so).
 
 mod common;
 
@@ -16,7 +17,8 @@ use adins::rig::closed_loop::{self, Sender};
 use adins::rig::truth::TruthWriter;
 use adins::rig::{Rig, RigOptions};
 use adins::sim::scenario_file;
-use common::{TempDir, adins, repo, text};
+use common::tools::find_tool;
+use common::{TempDir, adins, repo, require_tool, text};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -121,23 +123,13 @@ fn summary(dir: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
-fn chromium() -> PathBuf {
-    std::env::var_os("PATH")
-        .into_iter()
-        .flat_map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
-        .map(|d| d.join("chromium"))
-        .find(|p| p.is_file())
-        .unwrap_or_else(|| {
-            panic!(
-                "the report's browser test needs headless Chromium (Debian: apt-get install \
-                 chromium; vcan-scripts/check-prereqs --install does it as root)"
-            )
-        })
-}
-
 /// Chromium on `page` with `mode` (`--dump-dom` or `--screenshot=FILE`): stdout, and the
-/// console messages it logged.
-fn browse(page: &Path, mode: &str) -> (String, Vec<String>) {
+/// console messages it logged. Without Chromium the test fails here, unless
+/// `ADINS_SKIP_MISSING_TOOLS` is set: then `None`, and the caller skips the browser's checks.
+fn browse(page: &Path, mode: &str) -> Option<(String, Vec<String>)> {
+    if !require_tool("chromium") {
+        return None;
+    }
     // One browser at a time: two headless Chromiums started together on this loaded 2-core
     // machine failed to fork their GPU process (seen once, "Zygote could not fork").
     static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -146,7 +138,7 @@ fn browse(page: &Path, mode: &str) -> (String, Vec<String>) {
         "chromium-{}",
         page.file_name().unwrap().to_string_lossy()
     ));
-    let out = Command::new(chromium())
+    let out = Command::new(find_tool("chromium").unwrap())
         .args([
             "--headless",
             "--no-sandbox",
@@ -174,7 +166,7 @@ fn browse(page: &Path, mode: &str) -> (String, Vec<String>) {
         .filter(|l| l.contains(":CONSOLE") || l.contains("Uncaught"))
         .map(str::to_string)
         .collect();
-    (text(&out.stdout), console)
+    Some((text(&out.stdout), console))
 }
 
 /// `(data-plot, data-series, data-drawn)` of every plot in a DOM dump.
@@ -261,7 +253,9 @@ fn a_report_of_the_short_sim_log_with_truth_renders_in_chromium() {
             "the page fetches something: {forbidden}"
         );
     }
-    let (dom, console) = browse(&page, "--dump-dom");
+    let Some((dom, console)) = browse(&page, "--dump-dom") else {
+        return;
+    };
     assert!(console.is_empty(), "console messages: {console:?}");
     let p = plots(&dom);
     assert!(p.len() >= 25, "{} plots", p.len());
@@ -289,7 +283,7 @@ fn a_report_of_the_short_sim_log_with_truth_renders_in_chromium() {
     }
     assert!(dom.contains(&format!("data-plots-drawn=\"{}\"", p.len())));
     let png = out.join("screenshot.png");
-    let (_, console) = browse(&page, &format!("--screenshot={}", png.display()));
+    let (_, console) = browse(&page, &format!("--screenshot={}", png.display())).unwrap();
     assert!(console.is_empty(), "console messages: {console:?}");
     let shot = std::fs::read(&png).unwrap();
     assert!(
@@ -309,7 +303,9 @@ fn the_browser_check_sees_a_broken_page() {
         "<html><body><script>nosuch();</script></body></html>",
     )
     .unwrap();
-    let (_, console) = browse(&page, "--dump-dom");
+    let Some((_, console)) = browse(&page, "--dump-dom") else {
+        return;
+    };
     assert!(
         console
             .iter()
@@ -632,22 +628,23 @@ fn a_faulty_log_shows_its_rejections_and_health_on_the_timeline() {
         s["sources"]
     );
     let page = out.join("report.html");
-    let (dom, console) = browse(&page, "--dump-dom");
-    assert!(console.is_empty(), "console messages: {console:?}");
-    let p = plots(&dom);
-    let rej = p
-        .iter()
-        .find(|x| x.0 == "rejections")
-        .expect("a rejections plot");
-    assert!(rej.1 >= 1 && rej.2.unwrap() >= rej.1, "{rej:?}");
-    for (id, series, drawn) in &p {
-        assert!(
-            drawn.unwrap() >= *series,
-            "{id}: {drawn:?} drawn for {series} series"
-        );
+    if let Some((dom, console)) = browse(&page, "--dump-dom") {
+        assert!(console.is_empty(), "console messages: {console:?}");
+        let p = plots(&dom);
+        let rej = p
+            .iter()
+            .find(|x| x.0 == "rejections")
+            .expect("a rejections plot");
+        assert!(rej.1 >= 1 && rej.2.unwrap() >= rej.1, "{rej:?}");
+        for (id, series, drawn) in &p {
+            assert!(
+                drawn.unwrap() >= *series,
+                "{id}: {drawn:?} drawn for {series} series"
+            );
+        }
+        assert!(dom.contains("parity errors (words)"));
+        assert!(!dom.contains("No rejection or fault counter moved"));
     }
-    assert!(dom.contains("parity errors (words)"));
-    assert!(!dom.contains("No rejection or fault counter moved"));
     // The ADC's health went down in the hole, and came back: the gateway's status says so.
     let st = std::fs::read_to_string(out.join("gateway_status.csv")).unwrap();
     let col = st
@@ -676,8 +673,9 @@ fn a_faulty_log_shows_its_rejections_and_health_on_the_timeline() {
         "{before:?} {after:?}"
     );
     let png = out.join("screenshot.png");
-    let (_, console) = browse(&page, &format!("--screenshot={}", png.display()));
-    assert!(console.is_empty(), "console messages: {console:?}");
+    if let Some((_, console)) = browse(&page, &format!("--screenshot={}", png.display())) {
+        assert!(console.is_empty(), "console messages: {console:?}");
+    }
 }
 
 /// The report of a daemon–rig session on vcan, exported by the guest
@@ -692,7 +690,9 @@ fn the_vcan_loop_sessions_report_renders_in_chromium() {
         "{}: not there (the vcan suite exports it)",
         page.display()
     );
-    let (dom, console) = browse(&page, "--dump-dom");
+    let Some((dom, console)) = browse(&page, "--dump-dom") else {
+        return;
+    };
     assert!(console.is_empty(), "console messages: {console:?}");
     let p = plots(&dom);
     assert!(p.len() >= 20, "{} plots", p.len());
@@ -712,7 +712,7 @@ fn the_vcan_loop_sessions_report_renders_in_chromium() {
         assert!(p.iter().any(|x| x.0 == id), "no plot {id}");
     }
     let png = page.with_file_name("report-vcan-loop.png");
-    let (_, console) = browse(&page, &format!("--screenshot={}", png.display()));
+    let (_, console) = browse(&page, &format!("--screenshot={}", png.display())).unwrap();
     assert!(console.is_empty(), "console messages: {console:?}");
     assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
 }
