@@ -5,7 +5,7 @@
 //!
 //! The folders follow the data path:
 //!
-//! - [`can`]: CAN frames and candump `-L` logs (and, at the edge, SocketCAN transports).
+//! - [`can`]: CAN frames, error frames and candump `-L` logs: data only, no OS I/O.
 //! - [`codec`]: ARINC 429 words, the DBC-driven frame codec and the units it knows.
 //! - [`wire`]: the wire as configuration — every field the gateway reads or sends, its physical
 //!   quantity, compiled against the DBC signals a gateway configuration maps it to; the writers
@@ -19,7 +19,8 @@
 //!   phase, limits, resets, outputs and status.
 //! - [`rig`]: the simulated aircraft's devices as CAN frames (the `sim` world behind a DBC).
 //! - [`driver`]: the engine and the rig on real buses — the gateway daemon and the rig's
-//!   real-time loop, links and their outages, record file, status JSON, control, systemd notify.
+//!   real-time loop, SocketCAN sockets, links and their outages, record file, status JSON,
+//!   control, systemd notify.
 //! - [`replay`]: a candump log through the engine, driven as the daemon drives it (the loop
 //!   behind `adins replay` and `adins report`).
 //! - [`cli`]: the `adins` subcommands, thin shells over the library.

@@ -86,7 +86,7 @@ impl Feed {
 }
 
 fn now() -> f64 {
-    adins::can::socket::realtime_now()
+    adins::driver::socket::realtime_now()
 }
 
 #[test]

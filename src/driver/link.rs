@@ -7,10 +7,10 @@
 //! time without data: from the last frame before the failure to the first after it.
 
 use super::bus_health::BusHealth;
+use super::socket::{self, CanLink, LinkOptions, Received};
 use crate::can::candump::Iface;
 use crate::can::error_frame::{BusState, ErrorReport};
 use crate::can::frame::Frame;
-use crate::can::socket::{self, CanLink, LinkOptions, Received};
 use anyhow::{Context as _, Result, bail};
 use serde::Serialize;
 use tracing::{info, warn};

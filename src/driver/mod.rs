@@ -13,4 +13,5 @@ pub mod metrics;
 pub mod notify;
 pub mod record;
 pub mod rig;
+pub mod socket;
 pub mod status;

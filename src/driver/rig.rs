@@ -4,7 +4,7 @@
 //! or a [`Control::Stop`]; then it listens a little longer (`linger`) for the last commands.
 
 use super::control::{Control, ControlRx};
-use crate::can::socket::{CanLink, LinkOptions, RawFrameError, Received};
+use super::socket::{CanLink, LinkOptions, RawFrameError, Received};
 use crate::rig::{Device, Rig};
 use anyhow::{Context as _, Result};
 use std::collections::BTreeMap;

@@ -429,8 +429,8 @@ impl FrameSender {
     }
 
     pub fn send(&mut self, f: &Frame) -> std::io::Result<()> {
-        let mut buf = [0u8; adins::can::socket::CANFD_MTU];
-        let len = adins::can::socket::encode(f, &mut buf);
+        let mut buf = [0u8; adins::driver::socket::CANFD_MTU];
+        let len = adins::driver::socket::encode(f, &mut buf);
         self.sock.write_all(&buf[..len])
     }
 }

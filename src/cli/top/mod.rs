@@ -82,7 +82,7 @@ fn watch(terminal: &mut ratatui::DefaultTerminal, args: &TopArgs) -> Result<()> 
             }
             next_read = Instant::now() + interval;
         }
-        let now = crate::can::socket::realtime_now();
+        let now = crate::driver::socket::realtime_now();
         terminal
             .draw(|f| draw::draw(f, &m, &source, now))
             .context("drawing")?;

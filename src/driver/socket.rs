@@ -18,7 +18,7 @@
 //!   fail with `ENETDOWN`; binding to a downed interface succeeds. After `up` the same socket
 //!   works again; a deleted and re-created interface needs a new socket.
 
-use super::frame::{
+use crate::can::frame::{
     CAN_ERR_FLAG, CAN_ERR_MASK, CAN_MAX_DLEN, CANFD_MAX_DLEN, CanId, Frame, FrameKind,
 };
 use nix::sys::socket::{ControlMessageOwned, MsgFlags, recvmsg};
