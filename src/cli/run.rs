@@ -3,7 +3,7 @@
 
 use crate::config::search::FileArg;
 use crate::driver::control;
-use crate::driver::daemon::{self, Daemon, DaemonOptions};
+use crate::driver::daemon::{self, Daemon, DaemonOptions, ServeOptions};
 use crate::engine::Engine;
 use anyhow::{Context as _, Result};
 use std::path::PathBuf;
@@ -73,10 +73,12 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
         },
         tx: args.tx.clone().unwrap_or_else(|| cfg.file.bus.tx.clone()),
         rcvbuf: (args.rcvbuf > 0).then_some(args.rcvbuf),
-        record: args.record.clone(),
-        status_json: args.status_json.clone(),
-        rx_grace: std::time::Duration::from_secs_f64(args.rx_grace),
-        metrics: args.metrics,
+        serve: ServeOptions {
+            record: args.record.clone(),
+            status_json: args.status_json.clone(),
+            rx_grace: std::time::Duration::from_secs_f64(args.rx_grace),
+            metrics: args.metrics,
+        },
     };
     let clock = cfg.file.clock.source;
     let engine = Engine::new(cfg)?;
@@ -91,8 +93,8 @@ pub fn run(args: RunArgs) -> Result<ExitCode> {
             rx = ?opts.rx,
             tx = %opts.tx,
             clock = ?clock,
-            record = ?opts.record.as_ref().map(|p| p.display().to_string()),
-            status_json = ?opts.status_json.as_ref().map(|p| p.display().to_string()),
+            record = ?opts.serve.record.as_ref().map(|p| p.display().to_string()),
+            status_json = ?opts.serve.status_json.as_ref().map(|p| p.display().to_string()),
             "adins run: gateway started"
         );
         daemon::serve(d, control::signals()?).await

@@ -19,6 +19,9 @@
 //! again ([`super::link`]). The daemon never exits because of a bus: only a [`Control::Stop`]
 //! (SIGINT/SIGTERM from the command line) stops it, after the engine's final status frame, a
 //! flushed record and the final status JSON.
+//!
+//! [`Daemon::open`] opens SocketCAN interfaces by name; [`Daemon::with_links`] takes links its
+//! caller made (a test's fake bus, [`super::fake`]), whose clock is then the daemon's.
 
 use super::control::{Control, ControlRx};
 use super::histogram::Latency;
@@ -53,6 +56,8 @@ const BUDGET: usize = 256;
 const PENDING_MAX: usize = 256;
 /// Longest sleep when the engine has no deadline (it will have one after the first frame).
 const IDLE: Duration = Duration::from_secs(3600);
+/// Most interfaces: a round of receives keeps one bit per link in a u64.
+const MAX_LINKS: usize = 63;
 
 /// What the daemon is asked to do.
 #[derive(Debug, Clone)]
@@ -63,6 +68,12 @@ pub struct DaemonOptions {
     pub tx: String,
     /// Receive buffer per socket (bytes), or the system default.
     pub rcvbuf: Option<usize>,
+    pub serve: ServeOptions,
+}
+
+/// What the daemon does besides its interfaces.
+#[derive(Debug, Clone)]
+pub struct ServeOptions {
     pub record: Option<PathBuf>,
     pub status_json: Option<PathBuf>,
     /// How long after a receive-clock deadline the daemon waits for frames stamped before it.
@@ -111,7 +122,7 @@ pub struct Daemon {
 }
 
 impl Daemon {
-    /// Opens every interface and the record file.
+    /// Opens every interface (SocketCAN) and the record file.
     pub fn open(engine: Engine, o: &DaemonOptions) -> Result<Self> {
         let mut names: Vec<String> = Vec::new();
         for n in o.rx.iter().chain(std::iter::once(&o.tx)) {
@@ -119,22 +130,38 @@ impl Daemon {
                 names.push(n.clone());
             }
         }
-        if names.len() > 63 {
-            bail!("{} interfaces: at most 63 are supported", names.len());
+        if names.len() > MAX_LINKS {
+            bail!(
+                "{} interfaces: at most {MAX_LINKS} are supported",
+                names.len()
+            );
         }
         let mut links = Vec::with_capacity(names.len());
         for n in &names {
             links.push(Link::open(n, o.rx.contains(n), *n == o.tx, o.rcvbuf)?);
         }
+        Self::with_links(engine, links, &o.serve)
+    }
+
+    /// The daemon on `links` (each says whether it receives; exactly one is sent on), and
+    /// opens the record file. The links' receive clock is the daemon's.
+    pub fn with_links(engine: Engine, links: Vec<Link>, o: &ServeOptions) -> Result<Self> {
+        if links.is_empty() || links.len() > MAX_LINKS {
+            bail!("{} interfaces: 1 to {MAX_LINKS} are supported", links.len());
+        }
+        let senders = links.iter().filter(|l| l.stats.tx).count();
+        if senders != 1 {
+            bail!("{senders} interfaces to send on: the daemon sends on exactly one");
+        }
         for l in &links {
             if let Some(b) = l.stats.rcvbuf_bytes {
                 info!(iface = %l.name, rcvbuf_bytes = b, "receive buffer");
             }
-            if !socket::is_up(&l.name).unwrap_or(false) {
+            if !l.socket.is_up().unwrap_or(false) {
                 warn!(iface = %l.name, "interface is down; waiting for it to come up");
             }
         }
-        let tx = links.iter().position(|l| l.name == o.tx).unwrap_or(0);
+        let tx = links.iter().position(|l| l.stats.tx).unwrap_or(0);
         let metrics = match o.metrics {
             Some(addr) => Some(MetricsServer::start(addr, http::Limits::default())?),
             None => None,
@@ -142,7 +169,7 @@ impl Daemon {
         let record = match &o.record {
             Some(p) => Some(Recorder::create(
                 p,
-                names.iter().map(String::len).max().unwrap_or(0),
+                links.iter().map(|l| l.name.len()).max().unwrap_or(0),
             )?),
             None => None,
         };
@@ -150,7 +177,6 @@ impl Daemon {
             command_ids: engine.command_ids(),
             phase: engine.phase(),
             engine,
-            links,
             tx,
             rr: 0,
             pending: VecDeque::with_capacity(PENDING_MAX),
@@ -159,7 +185,7 @@ impl Daemon {
             command_latency: Latency::new(),
             rx_delay: Latency::new(),
             engine_time: Latency::new(),
-            started: socket::realtime_now(),
+            started: links[tx].now(),
             status_json: o.status_json.clone(),
             status_json_errors: 0,
             metrics,
@@ -169,7 +195,13 @@ impl Daemon {
             rx_grace: o.rx_grace.as_secs_f64(),
             timers_done: f64::NEG_INFINITY,
             late_frames: 0,
+            links,
         })
+    }
+
+    /// Now on the receive clock (CLOCK_REALTIME with SocketCAN), which every link shares.
+    fn now(&self) -> f64 {
+        self.links[self.tx].now()
     }
 
     fn poll_rx(&mut self, cx: &mut Context<'_>) -> Poll<()> {
@@ -190,13 +222,14 @@ impl Daemon {
         let mut i = self.rr % n;
         while handled < BUDGET && exhausted != all {
             if exhausted & (1 << i) == 0 {
-                let polled = match (&self.links[i].sock, cx.as_deref_mut()) {
-                    (Some(s), Some(cx)) if self.links[i].opts.receive => Some(s.poll_recv(cx)),
-                    (Some(s), None) if self.links[i].opts.receive => match s.try_recv() {
+                let l = &mut self.links[i];
+                let polled = match cx.as_deref_mut() {
+                    _ if !(l.receive && l.socket.is_open()) => None,
+                    Some(cx) => Some(l.socket.poll_recv(cx)),
+                    None => match l.socket.try_recv() {
                         Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => Some(Poll::Pending),
                         r => Some(Poll::Ready(r)),
                     },
-                    _ => None,
                 };
                 match polled {
                     None | Some(Poll::Pending) => exhausted |= 1 << i,
@@ -205,7 +238,7 @@ impl Daemon {
                         handled += 1;
                     }
                     Some(Poll::Ready(Ok(Err(e)))) => {
-                        let now = socket::realtime_now();
+                        let now = self.now();
                         let l = &mut self.links[i];
                         l.stats.counters.bad_reads += 1;
                         if l.may_warn(now) {
@@ -238,7 +271,7 @@ impl Daemon {
     fn on_received(&mut self, i: usize, r: socket::Received) {
         let t = self.links[i].received(&r);
         let iface = self.links[i].iface;
-        let start = socket::realtime_now();
+        let start = self.now();
         if r.kernel_time.is_some() {
             self.rx_delay.record(start - t);
         }
@@ -262,7 +295,7 @@ impl Daemon {
         self.engine.on_frame(RxTime(t_log), &r.frame);
         let after = self.engine.counters();
         if after.frames_out != before.frames_out {
-            self.engine_time.record(socket::realtime_now() - start);
+            self.engine_time.record(self.now() - start);
         }
         for (last, (a, b)) in self.last_sample_rx.iter_mut().zip([
             (after.ins_cycles, before.ins_cycles),
@@ -280,7 +313,7 @@ impl Daemon {
     /// timers up to the grace before now.
     fn on_timeout(&mut self) {
         self.read_queued();
-        let upto = socket::realtime_now() - self.rx_grace;
+        let upto = self.now() - self.rx_grace;
         self.engine.handle_timeout(RxTime(upto));
         self.timers_done = self.timers_done.max(upto);
         self.drain(None);
@@ -338,7 +371,7 @@ impl Daemon {
         };
         match result {
             Ok(()) => {
-                let now = socket::realtime_now();
+                let now = l.now();
                 l.stats.counters.frames_sent += 1;
                 let iface = l.iface;
                 if let Some(t) = trigger {
@@ -366,7 +399,7 @@ impl Daemon {
                 if socket::is_link_down(&e) {
                     l.failed(&e, REOPEN.as_millis());
                 } else {
-                    let now = socket::realtime_now();
+                    let now = l.now();
                     if l.may_warn(now) {
                         warn!(iface = %l.name, "send failed: {e}");
                     }
@@ -416,7 +449,7 @@ impl Daemon {
 
     /// Once a second: drop counters, record flush, status JSON, logs.
     fn status_tick(&mut self, n: u64) {
-        let now = socket::realtime_now();
+        let now = self.now();
         self.refresh_drops();
         if let Some(rec) = self.record.as_mut() {
             rec.flush();
@@ -481,7 +514,7 @@ impl Daemon {
     }
 
     fn driver_status(&self, final_status: bool) -> DriverStatus {
-        let now = socket::realtime_now();
+        let now = self.now();
         DriverStatus {
             status_seq: self.status_seq,
             taken_at: now,
@@ -544,7 +577,7 @@ impl Daemon {
     fn shutdown(&mut self) -> StatusFile {
         // Time up to now first (a silent INS is flagged), then the status frame as the last word.
         self.read_queued();
-        self.engine.finish(RxTime(socket::realtime_now()));
+        self.engine.finish(RxTime(self.now()));
         self.drain(None);
         self.refresh_drops();
         if let Some(rec) = self.record.as_mut() {
@@ -576,8 +609,7 @@ impl Daemon {
         let now = Instant::now();
         match self.engine.poll_timeout() {
             Some(t) => {
-                let wait = (t.secs() + self.rx_grace - socket::realtime_now())
-                    .clamp(0.0, IDLE.as_secs_f64());
+                let wait = (t.secs() + self.rx_grace - self.now()).clamp(0.0, IDLE.as_secs_f64());
                 now + Duration::from_secs_f64(wait)
             }
             None => now + IDLE,
@@ -597,7 +629,7 @@ enum Event {
 
 /// Runs the daemon until `control` says stop (or closes); returns the final status.
 pub async fn serve(mut d: Daemon, mut control: ControlRx) -> Result<DaemonSummary> {
-    d.engine.start(RxTime(socket::realtime_now()));
+    d.engine.start(RxTime(d.now()));
     d.drain(None);
     let start = Instant::now();
     let mut reopen = tokio::time::interval_at(start + REOPEN, REOPEN);

@@ -1,13 +1,18 @@
-//! One CAN interface of the daemon: its socket, its counters, and its outage state machine.
+//! One CAN interface of a driver (the daemon's, the rig's): its socket, its counters, and its
+//! outage state machine.
 //!
 //! An interface that fails (set down, deleted) is marked down; `ENETDOWN` keeps the socket (it
 //! works again once the interface is up, and frames arriving right after `up` are not missed),
 //! anything else closes it. Every 200 ms the daemon checks working interfaces for a pending
 //! error and failed ones for being up again (reopening a closed socket). The outage's gap is the
 //! time without data: from the last frame before the failure to the first after it.
+//!
+//! The socket is a [`LinkSocket`]: the kernel's ([`Link::open`]) or a test's
+//! ([`super::fake::FakeBus`]), given to [`Link::new`].
 
 use super::bus_health::BusHealth;
-use super::socket::{self, CanLink, LinkOptions, Received};
+use super::link_socket::{KernelSocket, LinkSocket, Recv};
+use super::socket::{self, LinkOptions, Received};
 use crate::can::candump::Iface;
 use crate::can::error_frame::{BusState, ErrorReport};
 use crate::can::frame::Frame;
@@ -100,10 +105,11 @@ pub struct LinkStats {
 pub struct Link {
     pub name: String,
     pub iface: Iface,
-    pub sock: Option<CanLink>,
+    pub socket: Box<dyn LinkSocket>,
     /// False from a failure until the interface is seen up again (or traffic arrives).
     pub up: bool,
-    pub opts: LinkOptions,
+    /// Whether the driver reads this interface (else it only sends).
+    pub receive: bool,
     /// When the current outage began (failure time, realtime s).
     down_since: Option<f64>,
     last_frame_t: Option<f64>,
@@ -116,8 +122,9 @@ pub struct Link {
 }
 
 impl Link {
+    /// Opens a SocketCAN socket on interface `name`.
     pub fn open(name: &str, rx: bool, tx: bool, rcvbuf: Option<usize>) -> Result<Self> {
-        let iface = Iface::new(name).map_err(|e| anyhow::anyhow!("interface {name:?}: {e}"))?;
+        Iface::new(name).map_err(|e| anyhow::anyhow!("interface {name:?}: {e}"))?;
         if name.is_empty() || name.contains(['/', ' ']) {
             bail!("interface {name:?}: not a network interface name");
         }
@@ -125,26 +132,35 @@ impl Link {
             receive: rx,
             rcvbuf,
         };
-        let sock = CanLink::open(name, opts)
+        let sock = KernelSocket::open(name, opts)
             .with_context(|| format!("cannot open CAN interface {name}"))?;
-        let rx_dropped_last = socket::rx_dropped(name).ok();
-        let rcvbuf_bytes = if rx { sock.rcvbuf().ok() } else { None };
+        Self::new(Box::new(sock), rx, tx)
+    }
+
+    /// The link over `socket`, which receives (`rx`: it was opened to) and/or is sent on
+    /// (`tx`).
+    pub fn new(socket: Box<dyn LinkSocket>, rx: bool, tx: bool) -> Result<Self> {
+        let name = socket.name().to_string();
+        let iface = Iface::new(&name).map_err(|e| anyhow::anyhow!("interface {name:?}: {e}"))?;
+        let rx_dropped_last = socket.rx_dropped().ok();
+        let rcvbuf_bytes = if rx { socket.rcvbuf().ok() } else { None };
+        let open = socket.is_open();
         Ok(Link {
-            name: name.to_string(),
+            name: name.clone(),
             iface,
-            sock: Some(sock),
+            socket,
             up: true,
-            opts,
+            receive: rx,
             down_since: None,
             last_frame_t: None,
             ovfl_current: 0,
             rx_dropped_last,
             last_warn: f64::NEG_INFINITY,
             stats: LinkStats {
-                name: name.to_string(),
+                name,
                 rx,
                 tx,
-                open: true,
+                open,
                 up: true,
                 rcvbuf_bytes,
                 ..LinkStats::default()
@@ -163,9 +179,11 @@ impl Link {
 
     /// Closes the socket, keeping the drops it counted; the next one starts at 0.
     fn close(&mut self) {
-        if let Some(d) = self.sock.take().and_then(|s| s.drops().ok()) {
+        // A closed socket has no drop count (an error): nothing to add then.
+        if let Ok(d) = self.socket.drops() {
             self.add_drops(d);
         }
+        self.socket.close();
         self.ovfl_current = 0;
         self.stats.open = false;
     }
@@ -188,7 +206,7 @@ impl Link {
             Some(t) => t,
             None => {
                 c.timestamp_fallbacks += 1;
-                socket::realtime_now()
+                self.socket.now()
             }
         };
         c.frames_received += 1;
@@ -251,7 +269,7 @@ impl Link {
         self.stats.bus.restarted();
         let down = self.down_since.map_or(0.0, |d| (now - d).max(0.0));
         info!(iface = %self.name, down_s = format_args!("{down:.3}"), "interface is back");
-        if !self.opts.receive
+        if !self.receive
             && let Some(since) = self.down_since.take()
         {
             // A send-only link has no traffic to wait for: its gap ends here.
@@ -264,7 +282,7 @@ impl Link {
 
     /// A read or send failed with `e`.
     pub fn failed(&mut self, e: &std::io::Error, retry_ms: u128) {
-        let now = socket::realtime_now();
+        let now = self.socket.now();
         let keep = socket::is_net_down(e);
         if !keep {
             self.close();
@@ -286,10 +304,10 @@ impl Link {
 
     /// A working interface's pending socket error, or its being set down, as a failure.
     pub fn pending_failure(&self) -> Option<std::io::Error> {
-        let s = self.sock.as_ref().filter(|_| self.up)?;
+        let s = Some(&self.socket).filter(|s| self.up && s.is_open())?;
         match s.take_error() {
             Ok(Some(e)) | Err(e) => Some(e),
-            Ok(None) if !socket::is_up(&self.name).unwrap_or(false) => {
+            Ok(None) if !s.is_up().unwrap_or(false) => {
                 Some(std::io::Error::from_raw_os_error(nix::libc::ENETDOWN))
             }
             Ok(None) => None,
@@ -298,17 +316,18 @@ impl Link {
 
     /// A failed interface that is up again gets a socket (if its was closed) and is marked up.
     pub fn try_recover(&mut self) {
-        if self.up && self.sock.is_some() {
+        if self.up && self.socket.is_open() {
             return;
         }
         // Binding to a downed interface succeeds and then hears nothing: wait for IFF_UP.
-        if !socket::is_up(&self.name).unwrap_or(false) {
+        if !self.socket.is_up().unwrap_or(false) {
             return;
         }
-        let now = socket::realtime_now();
+        let now = self.socket.now();
         // A socket kept through ENETDOWN is useless if the interface was deleted meanwhile
         // (unbound, ENODEV pending): replace it.
-        let stale = match self.sock.as_ref().map(CanLink::take_error) {
+        let open = self.socket.is_open();
+        let stale = match open.then(|| self.socket.take_error()) {
             Some(Ok(Some(e)) | Err(e)) if !socket::is_net_down(&e) => Some(e),
             _ => None,
         };
@@ -316,10 +335,9 @@ impl Link {
             self.close();
             info!(iface = %self.name, "socket closed: {e}");
         }
-        if self.sock.is_none() {
-            match CanLink::open(&self.name, self.opts) {
-                Ok(s) => {
-                    self.sock = Some(s);
+        if !self.socket.is_open() {
+            match self.socket.reopen() {
+                Ok(()) => {
                     self.stats.open = true;
                     self.stats.counters.reopens += 1;
                     info!(iface = %self.name, "interface reopened (new socket)");
@@ -338,11 +356,11 @@ impl Link {
     /// Reads the socket's drop count (SO_MEMINFO) and the interface's rx_dropped; the number
     /// of frames newly dropped before any socket.
     pub fn refresh_drops(&mut self) -> u64 {
-        if let Some(d) = self.sock.as_ref().and_then(|s| s.drops().ok()) {
+        if let Ok(d) = self.socket.drops() {
             self.add_drops(d);
         }
         let before = self.stats.counters.rx_dropped;
-        if let Ok(cur) = socket::rx_dropped(&self.name) {
+        if let Ok(cur) = self.socket.rx_dropped() {
             let last = self.rx_dropped_last.unwrap_or(cur);
             // A re-created interface restarts its counter: count from its new zero.
             self.stats.counters.rx_dropped += if cur >= last { cur - last } else { cur };
@@ -351,8 +369,25 @@ impl Link {
         self.stats.counters.rx_dropped - before
     }
 
-    /// One send on this interface.
-    pub fn try_send(&self, f: &Frame) -> Option<std::io::Result<()>> {
-        self.sock.as_ref().map(|s| s.try_send(f))
+    /// One send on this interface; `None` without a socket.
+    pub fn try_send(&mut self, f: &Frame) -> Option<std::io::Result<()>> {
+        self.socket.try_send(f)
+    }
+
+    /// One send, waiting while the queue is full (the rig, which paces itself by its bus);
+    /// `None` without a socket.
+    pub async fn send(&mut self, f: &Frame) -> Option<std::io::Result<()>> {
+        std::future::poll_fn(|cx| self.socket.poll_send(cx, f)).await
+    }
+
+    /// The next frame read, as it came from the socket (the caller keeps the books); pending
+    /// for ever without a socket.
+    pub async fn recv(&mut self) -> Recv {
+        std::future::poll_fn(|cx| self.socket.poll_recv(cx)).await
+    }
+
+    /// Now on the receive clock of this interface's stamps.
+    pub fn now(&self) -> f64 {
+        self.socket.now()
     }
 }

@@ -2,13 +2,16 @@
 //! daemon and the rig's real-time loop, with what they need around them — interfaces and their
 //! outages, latency histograms, the record file, the status JSON, the service manager's
 //! notifications, and the control channel that stops them (injected, so a test or an embedding
-//! program can stop them without signals).
+//! program can stop them without signals). Their sockets are injected too ([`link_socket`]):
+//! SocketCAN in the product, an in-memory bus ([`fake`]) in host tests.
 
 pub mod bus_health;
 pub mod control;
 pub mod daemon;
+pub mod fake;
 pub mod histogram;
 pub mod link;
+pub mod link_socket;
 pub mod metrics;
 pub mod notify;
 pub mod record;

@@ -2,13 +2,24 @@
 //! (N× faster with time tags carrying virtual time), and the gateway's commands from its
 //! transmit bus back into the simulated INS. Stopped by the end of the scenario, a duration,
 //! or a [`Control::Stop`]; then it listens a little longer (`linger`) for the last commands.
+//!
+//! Its interfaces are [`Link`]s, as the daemon's: a bus that goes down or away costs the frames
+//! sent meanwhile (counted as send errors), and the link comes back with the interface
+//! (checked every 200 ms). [`serve`] opens SocketCAN interfaces; [`serve_links`] takes links
+//! its caller made (a test's fake bus, [`super::fake`]).
 
 use super::control::{Control, ControlRx};
-use super::socket::{CanLink, LinkOptions, RawFrameError, Received};
+use super::link::Link;
+use super::link_socket::{KernelSocket, Recv};
+use super::socket::{self, LinkOptions};
 use crate::rig::{Device, Rig};
 use anyhow::{Context as _, Result};
 use std::collections::BTreeMap;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+use tokio::time::Instant;
+
+/// Retry period of a failed interface (the daemon's).
+const CHECK: Duration = Duration::from_millis(200);
 
 /// Where each device sends and where the gateway's commands come from.
 #[derive(Debug, Clone)]
@@ -42,15 +53,60 @@ pub struct RigDriverCounts {
     pub stopped: bool,
 }
 
-type Recv = std::io::Result<Result<Received, RawFrameError>>;
+/// The rig's interfaces: a send-only link per device bus, and a receiving link of its own on
+/// the gateway's transmit bus (which hears the rig's device frames too when they share it, as
+/// any other node on the bus would).
+pub struct RigLinks {
+    pub devices: Vec<Link>,
+    pub commands: Link,
+}
 
-fn take(rig: &mut Rig, n: &mut RigDriverCounts, r: Recv) {
+impl RigLinks {
+    /// Opens SocketCAN sockets on `buses`.
+    pub fn open(buses: &RigBuses) -> Result<Self> {
+        let mut devices: Vec<Link> = Vec::new();
+        for name in [&buses.ins, &buses.adc, &buses.flux_valve] {
+            if !devices.iter().any(|l| l.name == *name) {
+                let opts = LinkOptions {
+                    receive: false,
+                    rcvbuf: None,
+                };
+                let s =
+                    KernelSocket::open(name, opts).with_context(|| format!("opening {name}"))?;
+                devices.push(Link::new(Box::new(s), false, true)?);
+            }
+        }
+        let s = KernelSocket::open(&buses.commands, LinkOptions::default())
+            .with_context(|| format!("opening {}", buses.commands))?;
+        Ok(RigLinks {
+            devices,
+            commands: Link::new(Box::new(s), true, false)?,
+        })
+    }
+
+    /// Working links are checked for a failure, failed ones for being back (as the daemon
+    /// does every 200 ms).
+    fn check(&mut self) {
+        for l in self.devices.iter_mut().chain([&mut self.commands]) {
+            if let Some(e) = l.pending_failure() {
+                l.failed(&e, CHECK.as_millis());
+            }
+            l.try_recover();
+        }
+    }
+}
+
+fn take(rig: &mut Rig, n: &mut RigDriverCounts, link: &mut Link, r: Recv) {
     match r {
         Ok(Ok(rx)) => {
             n.frames_received += 1;
             rig.on_frame(&rx.frame);
         }
-        _ => n.receive_errors += 1,
+        Ok(Err(_)) => n.receive_errors += 1,
+        Err(e) => {
+            n.receive_errors += 1;
+            link.failed(&e, CHECK.as_millis());
+        }
     }
 }
 
@@ -59,28 +115,33 @@ pub async fn serve(
     rig: &mut Rig,
     buses: &RigBuses,
     drive: &RigDrive,
+    control: ControlRx,
+) -> Result<RigDriverCounts> {
+    let links = RigLinks::open(buses)?;
+    serve_links(rig, links, buses, drive, control).await
+}
+
+/// [`serve`] on links already made; `buses` names the link each device sends on.
+pub async fn serve_links(
+    rig: &mut Rig,
+    mut links: RigLinks,
+    buses: &RigBuses,
+    drive: &RigDrive,
     mut control: ControlRx,
 ) -> Result<RigDriverCounts> {
-    let mut links: BTreeMap<String, CanLink> = BTreeMap::new();
-    for name in [&buses.ins, &buses.adc, &buses.flux_valve] {
-        if !links.contains_key(name.as_str()) {
-            let opts = LinkOptions {
-                receive: false,
-                rcvbuf: None,
-            };
-            let l = CanLink::open(name, opts).with_context(|| format!("opening {name}"))?;
-            links.insert(name.clone(), l);
-        }
-    }
-    let rx = CanLink::open(&buses.commands, LinkOptions::default())
-        .with_context(|| format!("opening {}", buses.commands))?;
     let device_bus = |d: Device| match d {
         Device::Ins => buses.ins.as_str(),
         Device::Adc => buses.adc.as_str(),
         Device::FluxValve => buses.flux_valve.as_str(),
     };
+    for d in [Device::Ins, Device::Adc, Device::FluxValve] {
+        if !links.devices.iter().any(|l| l.name == device_bus(d)) {
+            anyhow::bail!("no link for bus {}", device_bus(d));
+        }
+    }
     let mut n = RigDriverCounts::default();
     let start = Instant::now();
+    let mut next_check = start + CHECK;
     let end_t = drive.duration.unwrap_or(f64::INFINITY);
     let mut stop = false;
     while !stop {
@@ -91,16 +152,32 @@ pub async fn serve(
                 // Commands keep arriving while the devices wait for their next instant.
                 while due > Instant::now() && !stop {
                     tokio::select! {
-                        _ = tokio::time::sleep_until(due.into()) => break,
-                        r = rx.recv() => take(rig, &mut n, r),
+                        _ = tokio::time::sleep_until(due) => break,
+                        r = links.commands.recv() => take(rig, &mut n, &mut links.commands, r),
                         c = control.recv() => stop = is_stop(c),
                     }
                 }
             }
             let name = device_bus(dev);
-            match links[name].send(&frame).await {
-                Ok(()) => *n.frames_sent.entry(name.to_string()).or_default() += 1,
-                Err(e) => {
+            let Some(link) = links.devices.iter_mut().find(|l| l.name == name) else {
+                unreachable!("every device bus has a link (checked above)");
+            };
+            let error = match link.send(&frame).await {
+                Some(Ok(())) => None,
+                Some(Err(e)) => {
+                    if socket::is_link_down(&e) {
+                        link.failed(&e, CHECK.as_millis());
+                    }
+                    Some(e.to_string())
+                }
+                None => {
+                    link.stats.counters.send_dropped += 1;
+                    Some("no socket: the interface went away".to_string())
+                }
+            };
+            match error {
+                None => *n.frames_sent.entry(name.to_string()).or_default() += 1,
+                Some(e) => {
                     n.send_errors += 1;
                     if n.send_errors < 10 || n.send_errors.is_power_of_two() {
                         tracing::warn!(iface = name, error = %e, count = n.send_errors, "send failed");
@@ -108,9 +185,13 @@ pub async fn serve(
                 }
             }
         }
+        if Instant::now() >= next_check {
+            links.check();
+            next_check = Instant::now() + CHECK;
+        }
         // Take the commands already queued before stepping the physics on.
-        while let Ok(r) = rx.try_recv() {
-            take(rig, &mut n, Ok(r));
+        while let Ok(r) = links.commands.socket.try_recv() {
+            take(rig, &mut n, &mut links.commands, Ok(r));
         }
         match control.try_recv() {
             Ok(c) => stop |= is_stop(Some(c)),
@@ -134,7 +215,7 @@ pub async fn serve(
     loop {
         tokio::select! {
             _ = &mut linger => break,
-            r = rx.recv() => take(rig, &mut n, r),
+            r = links.commands.recv() => take(rig, &mut n, &mut links.commands, r),
         }
     }
     n.wall_s = start.elapsed().as_secs_f64();

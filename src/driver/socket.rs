@@ -242,15 +242,22 @@ impl CanLink {
         Ok(())
     }
 
-    /// Sends one frame, waiting for the socket to become writable when its buffer is full.
-    pub async fn send(&self, frame: &Frame) -> io::Result<()> {
+    /// Sends one frame, waiting through tokio (with `cx`) for the socket to become writable
+    /// when its buffer is full.
+    pub fn poll_send(&self, cx: &mut Context<'_>, frame: &Frame) -> Poll<io::Result<()>> {
         loop {
-            let mut guard = self.fd.writable().await?;
+            let mut guard = ready!(self.fd.poll_write_ready(cx))?;
             match guard.try_io(|_| self.try_send(frame)) {
-                Ok(r) => return r,
+                Ok(r) => return Poll::Ready(r),
+                // WouldBlock: readiness was stale and is now cleared; wait again.
                 Err(_would_block) => continue,
             }
         }
+    }
+
+    /// Sends one frame, waiting for the socket to become writable when its buffer is full.
+    pub async fn send(&self, frame: &Frame) -> io::Result<()> {
+        std::future::poll_fn(|cx| self.poll_send(cx, frame)).await
     }
 }
 
