@@ -12,7 +12,7 @@ mod common;
 use adins::can::error_frame::{CAN_ERR_BUSOFF, ErrorReport};
 use adins::driver::histogram::Latency;
 use adins::driver::link::LinkStats;
-use adins::driver::status::{DriverStatus, SourceAges, StatusFile, write_json_atomically};
+use adins::driver::status::{DriverStatus, StatusFile, write_json_atomically};
 use adins::engine::{Engine, RxTime};
 use common::daemon::{ADINS, Cycles, TestDir, load_config, repo};
 use common::tmux::{Tmux, sh_quote};
@@ -78,7 +78,10 @@ impl Feed {
                 command_latency: lat.summary(),
                 rx_delay: Latency::new().summary(),
                 engine_time: Latency::new().summary(),
-                sources: SourceAges::at(taken_at, [last, last, Some(taken_at - 0.1)]),
+                sources: adins::driver::status::source_ages(
+                    taken_at,
+                    adins::wire::PerSensor([last, last, Some(taken_at - 0.1)]),
+                ),
                 interfaces: vec![link.clone()],
             },
         }
@@ -86,7 +89,7 @@ impl Feed {
 }
 
 fn now() -> f64 {
-    adins::can::socket::realtime_now()
+    adins::driver::socket::realtime_now()
 }
 
 #[test]

@@ -4,6 +4,7 @@
 use super::histogram::LatencySummary;
 use super::link::{LinkCounters, LinkStats};
 use crate::engine::Status;
+use crate::wire::PerSensor;
 use anyhow::{Context as _, Result};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -18,26 +19,15 @@ pub struct SourceAge {
     pub age_s: Option<f64>,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
-pub struct SourceAges {
-    pub ins: SourceAge,
-    pub adc: SourceAge,
-    pub flux_valve: SourceAge,
-}
+/// Each sensor's age, under its configuration key (`ins`, `adc`, `flux_valve`).
+pub type SourceAges = PerSensor<SourceAge>;
 
-impl SourceAges {
-    /// Ages at `now` from the last receive stamps (INS, ADC, flux valve).
-    pub fn at(now: f64, last_rx: [Option<f64>; 3]) -> Self {
-        let age = |t: Option<f64>| SourceAge {
-            last_rx: t,
-            age_s: t.map(|t| (now - t).max(0.0)),
-        };
-        SourceAges {
-            ins: age(last_rx[0]),
-            adc: age(last_rx[1]),
-            flux_valve: age(last_rx[2]),
-        }
-    }
+/// Ages at `now` from each sensor's last receive stamp.
+pub fn source_ages(now: f64, last_rx: PerSensor<Option<f64>>) -> SourceAges {
+    last_rx.map(|_, &t| SourceAge {
+        last_rx: t,
+        age_s: t.map(|t| (now - t).max(0.0)),
+    })
 }
 
 /// The driver's half of the status JSON.

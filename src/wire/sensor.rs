@@ -27,6 +27,8 @@ pub struct SensorInfo {
     pub short: &'static str,
     /// For people: log lines, `adins top`, the report.
     pub label: &'static str,
+    /// What its samples are called in the metrics' help ("INS cycles accepted.").
+    pub noun: &'static str,
     /// Its names in the status JSON and metrics: accepted samples (an INS sample is a cycle),
     /// samples rejected for an unusable word, alive, time of its last sample.
     pub samples: &'static str,
@@ -43,6 +45,7 @@ pub const TABLE: [SensorInfo; Sensor::N] = [
         fields_key: "ins.fields",
         short: "ins",
         label: "INS",
+        noun: "INS cycles",
         samples: "ins_cycles",
         rejected: "ins_rejected",
         ok: "ins_ok",
@@ -54,6 +57,7 @@ pub const TABLE: [SensorInfo; Sensor::N] = [
         fields_key: "adc.fields",
         short: "adc",
         label: "air data",
+        noun: "Air data samples",
         samples: "adc_samples",
         rejected: "adc_rejected",
         ok: "adc_ok",
@@ -65,6 +69,7 @@ pub const TABLE: [SensorInfo; Sensor::N] = [
         fields_key: "flux_valve.fields",
         short: "fv",
         label: "flux valve",
+        noun: "Flux valve samples",
         samples: "fv_samples",
         rejected: "fv_rejected",
         ok: "fv_ok",
@@ -128,6 +133,18 @@ impl<T> PerSensor<T> {
     }
     pub fn values(&self) -> impl Iterator<Item = &T> {
         self.0.iter()
+    }
+}
+
+/// A map from each sensor's configuration key (`ins`, `adc`, `flux_valve`) to its value.
+impl<T: serde::Serialize> serde::Serialize for PerSensor<T> {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = ser.serialize_map(Some(Sensor::N))?;
+        for (s, v) in self.iter() {
+            m.serialize_entry(s.key(), v)?;
+        }
+        m.end()
     }
 }
 

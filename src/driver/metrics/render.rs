@@ -95,30 +95,10 @@ pub const ENGINE_COUNTERS: &[Field<Counters>] = &[
         "ARINC 429 words with a wrong label or a non-normal SSM.",
         |c| c.unusable_words,
     ),
-    ("ins_cycles", "INS cycles accepted.", |c| {
-        c.samples[Sensor::Ins]
-    }),
-    (
-        "ins_rejected",
-        "INS cycles rejected (unusable words).",
-        |c| c.rejected[Sensor::Ins],
-    ),
-    ("adc_samples", "Air data samples accepted.", |c| {
-        c.samples[Sensor::Adc]
-    }),
-    (
-        "adc_rejected",
-        "Air data samples rejected (unusable words).",
-        |c| c.rejected[Sensor::Adc],
-    ),
-    ("fv_samples", "Flux valve samples accepted.", |c| {
-        c.samples[Sensor::FluxValve]
-    }),
-    (
-        "fv_rejected",
-        "Flux valve samples rejected (unusable words).",
-        |c| c.rejected[Sensor::FluxValve],
-    ),
+];
+
+/// The engine's counters after the per-sensor ones ([`Writer::sensor_counters`]).
+pub const ENGINE_COUNTERS_AFTER_SENSORS: &[Field<Counters>] = &[
     (
         "out_of_order",
         "Samples older than the source's previous one.",
@@ -386,25 +366,27 @@ impl Collector for SnapshotCollector {
             e.rx_t,
         )?;
         w.counters("adins_engine", ENGINE_COUNTERS, &[((), &e.counters)])?;
+        w.sensor_counters("adins_engine", &e.counters)?;
+        w.counters(
+            "adins_engine",
+            ENGINE_COUNTERS_AFTER_SENSORS,
+            &[((), &e.counters)],
+        )?;
         let h = &e.health;
         w.gauges(
             "adins_source_ok",
             "1 while the source is alive (the engine's health).",
             None,
-            &[
-                ([("source", "ins")], b(h.ok[Sensor::Ins])),
-                ([("source", "adc")], b(h.ok[Sensor::Adc])),
-                ([("source", "flux_valve")], b(h.ok[Sensor::FluxValve])),
-            ],
+            &h.ok
+                .iter()
+                .map(|(s, &ok)| ([("source", s.key())], b(ok)))
+                .collect::<Vec<_>>(),
         )?;
-        let last_t: Vec<_> = [
-            ("ins", h.last_t[Sensor::Ins]),
-            ("adc", h.last_t[Sensor::Adc]),
-            ("flux_valve", h.last_t[Sensor::FluxValve]),
-        ]
-        .into_iter()
-        .filter_map(|(n, t)| Some(([("source", n)], t?)))
-        .collect();
+        let last_t: Vec<_> = h
+            .last_t
+            .iter()
+            .filter_map(|(s, t)| Some(([("source", s.key())], (*t)?)))
+            .collect();
         w.gauges(
             "adins_source_last_sample_time",
             "Source time of the source's last sample.",
@@ -419,12 +401,7 @@ impl Collector for SnapshotCollector {
                 t,
             )?;
         }
-        let src = &d.sources;
-        let named = [
-            ("ins", &src.ins),
-            ("adc", &src.adc),
-            ("flux_valve", &src.flux_valve),
-        ];
+        let named: Vec<_> = d.sources.iter().map(|(s, a)| (s.key(), a)).collect();
         let ages: Vec<_> = named
             .iter()
             .filter_map(|(n, a)| Some(([("source", *n)], a.age_s?)))
@@ -816,6 +793,28 @@ impl Writer<'_, '_> {
     }
 
     /// One counter per field of `T`, with one sample per label set (`()`: no labels).
+    /// Each sensor's sample counters (`ins_cycles`, `adc_rejected` …), named and explained by
+    /// the sensor list.
+    fn sensor_counters(&mut self, prefix: &str, c: &Counters) -> fmt::Result {
+        for s in Sensor::ALL {
+            let i = s.info();
+            for (field, help, v) in [
+                (i.samples, format!("{} accepted.", i.noun), c.samples[s]),
+                (
+                    i.rejected,
+                    format!("{} rejected (unusable words).", i.noun),
+                    c.rejected[s],
+                ),
+            ] {
+                let name = format!("{prefix}_{field}");
+                self.desc(&name, &help, None, MetricType::Counter, |mut m| {
+                    ConstCounter::new(v).encode(m.encode_family(&NO_LABELS)?)
+                })?;
+            }
+        }
+        Ok(())
+    }
+
     fn counters<T, L: LabelsOrNone>(
         &mut self,
         prefix: &str,

@@ -31,10 +31,26 @@ fn table_keys<T>(t: &[Field<T>]) -> Vec<String> {
     k
 }
 
+/// The engine's counter names: the two tables and every sensor's own.
+fn engine_counter_names() -> Vec<String> {
+    let mut k: Vec<String> = ENGINE_COUNTERS
+        .iter()
+        .chain(ENGINE_COUNTERS_AFTER_SENSORS)
+        .map(|f| f.0.to_string())
+        .chain(
+            crate::wire::Sensor::ALL
+                .iter()
+                .flat_map(|s| [s.info().samples, s.info().rejected].map(String::from)),
+        )
+        .collect();
+    k.sort();
+    k
+}
+
 #[test]
 fn every_counter_field_of_the_status_has_a_metric() {
     // A counter added to a status struct fails here until it is given a name and help.
-    assert_eq!(table_keys(ENGINE_COUNTERS), keys(&Counters::default()));
+    assert_eq!(engine_counter_names(), keys(&Counters::default()));
     assert_eq!(table_keys(RESET_COUNTERS), keys(&ResetCounters::default()));
     let mut link = keys(&LinkCounters::default());
     link.retain(|k| k != "gap_seconds"); // a float: adins_link_gap_seconds_total
@@ -49,7 +65,8 @@ fn every_counter_has_its_fields_value() {
     let (snap, s, _) = scrape();
     let st = &snap.status;
     let json = serde_json::to_value(st).unwrap();
-    for (f, _, _) in ENGINE_COUNTERS {
+    for f in engine_counter_names() {
+        let f = f.as_str();
         let want = json["engine"]["counters"][f].as_u64().unwrap();
         assert_eq!(
             s.get(&format!("adins_engine_{f}_total"), &[]),

@@ -4,7 +4,7 @@ use crate::can::error_frame::BusState;
 use crate::driver::histogram::Latency;
 use crate::driver::link::LinkStats;
 use crate::driver::metrics::Snapshot;
-use crate::driver::status::{DriverStatus, SourceAges, StatusFile};
+use crate::driver::status::{DriverStatus, StatusFile};
 use crate::engine::Phase;
 use crate::engine::resets::ResetCounters;
 use crate::engine::status::{Counters, Health, Solution, Status};
@@ -184,9 +184,9 @@ pub fn snapshot() -> Snapshot {
         command_latency: Latency::new().summary(),
         rx_delay: Latency::new().summary(),
         engine_time: Latency::new().summary(),
-        sources: SourceAges::at(
+        sources: crate::driver::status::source_ages(
             1_700_000_001.5,
-            [Some(1_700_000_001.0), None, Some(1_700_000_000.5)],
+            PerSensor([Some(1_700_000_001.0), None, Some(1_700_000_000.5)]),
         ),
         interfaces: vec![link("vcan0", 0), link("can1", 100)],
     };
