@@ -38,15 +38,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod error;
+mod lex;
 mod parse;
 mod plain;
 mod reader;
 mod record;
 mod writer;
 
-pub use parse::{
-    Line, LineError, ParseError, parse_frame, parse_frame_into, parse_line, parse_line_into,
-};
+pub use error::{LineError, ParseError};
+pub use parse::{Line, parse_frame, parse_frame_into, parse_line, parse_line_into};
 pub use plain::NO_TIME;
 pub use reader::{LogReader, MAX_LINE, ReadError, ReadStats};
 pub use record::{Direction, Iface, LogRecord, Timestamp};

@@ -1,69 +1,13 @@
 //! The candump line grammar (can-utils `parse_canframe`, strict), parsed in one pass.
 
+use super::error::ParseError;
+use super::lex::{HEX, nibble, parse_time};
 use super::plain::{looks_plain, parse_plain_into};
-use super::record::{Direction, EMPTY_RECORD, LogRecord, Timestamp};
+use super::record::{Direction, EMPTY_RECORD, LogRecord};
 use crate::can::frame::{
     CAN_ERR_FLAG, CAN_ERR_MASK, CAN_MAX_DLEN, CANFD_MAX_DLEN, CanId, EFF_MAX, Frame, FrameKind,
     SFF_MAX,
 };
-
-/// Why a line is not a valid candump frame line.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum ParseError {
-    #[error("timestamp: {0}")]
-    Timestamp(&'static str),
-    #[error("missing interface name")]
-    NoIface,
-    #[error("interface name is not UTF-8")]
-    IfaceUtf8,
-    #[error("interface name of {0} bytes is longer than 15 (IFNAMSIZ)")]
-    IfaceLong(usize),
-    #[error("missing '#' between CAN ID and data")]
-    NoHash,
-    #[error("CAN ID must have 3 (standard) or 8 (extended/error) hex digits, found {0}")]
-    IdDigits(usize),
-    #[error("CAN ID: '{0}' is not a hex digit")]
-    IdHex(char),
-    #[error("standard CAN ID 0x{0:X} out of range (max 0x7FF)")]
-    SffRange(u32),
-    #[error("extended CAN ID 0x{0:X} out of range (max 0x1FFFFFFF, or 0x20000000 error flag)")]
-    EffRange(u32),
-    #[error("data: '{0}' is not a hex digit")]
-    DataHex(char),
-    #[error("data: odd number of hex digits")]
-    OddHex,
-    #[error("classic frame with more than 8 data bytes (use '##' for CAN FD)")]
-    ClassicTooLong,
-    #[error("CAN FD frame with more than 64 data bytes")]
-    FdTooLong,
-    #[error("CAN FD flags: '{0}' is not a hex digit")]
-    FdFlags(char),
-    #[error("remote frame length '{0}' is not 0..=8")]
-    RtrLen(char),
-    #[error("raw DLC '_{0}' invalid: needs 8 data bytes and a value 9..=F")]
-    Len8Dlc(char),
-    #[error("error frames cannot be remote or CAN FD")]
-    ErrorKind,
-    #[error("unexpected text after the frame: '{0}'")]
-    Trailing(String),
-    #[error("line longer than {0} bytes")]
-    TooLong(usize),
-    #[error("candump screen output: missing or bad '[length]' column")]
-    PlainLength,
-    #[error("candump screen output: '[{want}]' but {got} data bytes")]
-    PlainBytes { want: usize, got: usize },
-    /// A candump view that does not show the frame's bytes as hex pairs: not read at all.
-    #[error("candump screen output with {0} cannot be read; record the bus with `candump -L`")]
-    Unsupported(&'static str),
-}
-
-/// A malformed line: its 1-based number and the reason.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("line {line}: {reason}")]
-pub struct LineError {
-    pub line: u64,
-    pub reason: ParseError,
-}
 
 /// What a line held.
 #[derive(Debug, PartialEq)]
@@ -71,27 +15,6 @@ pub enum Line {
     Frame(LogRecord),
     /// Not a frame and not meant to be one: blank, comment, `DROPCOUNT:` notice.
     Skipped,
-}
-
-const HEX: [u8; 256] = {
-    let mut t = [0xFFu8; 256];
-    let mut i = 0;
-    while i < 10 {
-        t[b'0' as usize + i] = i as u8;
-        i += 1;
-    }
-    let mut i = 0;
-    while i < 6 {
-        t[b'A' as usize + i] = 10 + i as u8;
-        t[b'a' as usize + i] = 10 + i as u8;
-        i += 1;
-    }
-    t
-};
-
-pub(super) fn nibble(b: u8) -> Option<u8> {
-    let v = HEX[usize::from(b)];
-    (v != 0xFF).then_some(v)
 }
 
 fn shown(b: u8) -> char {
@@ -185,91 +108,6 @@ fn parse_log_line(line: &[u8], rec: &mut LogRecord) -> Result<bool, ParseError> 
     rec.time = time;
     rec.direction = direction;
     Ok(true)
-}
-
-/// Eight ASCII digits (first digit in the low byte) to their value, or `None` if any byte
-/// is not a digit. SWAR: timestamps are most of a log line's digits.
-#[inline]
-fn swar8(chunk: u64) -> Option<u64> {
-    const ZEROS: u64 = 0x3030_3030_3030_3030;
-    const HIGH: u64 = 0xF0F0_F0F0_F0F0_F0F0;
-    let v = chunk.wrapping_sub(ZEROS);
-    if chunk & HIGH != ZEROS || v.wrapping_add(0x0606_0606_0606_0606) & HIGH != 0 {
-        return None;
-    }
-    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
-    let lo = (v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
-    let hi = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
-    Some(lo.wrapping_add(hi) >> 32)
-}
-
-/// Reads up to `max` decimal digits from `s[i..]`: (value, digits read).
-#[inline]
-fn read_digits(s: &[u8], mut i: usize, max: usize) -> (u64, usize) {
-    let start = i;
-    let mut v: u64 = 0;
-    while i - start + 8 <= max {
-        let Some(chunk) = s.get(i..i + 8).and_then(|c| c.first_chunk::<8>()) else {
-            break;
-        };
-        let Some(d) = swar8(u64::from_le_bytes(*chunk)) else {
-            break;
-        };
-        v = v.wrapping_mul(100_000_000).wrapping_add(d);
-        i += 8;
-    }
-    while i - start < max {
-        let Some(d) = s.get(i).map(|b| b.wrapping_sub(b'0')).filter(|&d| d <= 9) else {
-            break;
-        };
-        v = v.wrapping_mul(10).wrapping_add(u64::from(d));
-        i += 1;
-    }
-    (v, i - start)
-}
-
-/// `(seconds.fraction)` at the start of `s`; returns the index after `)`.
-pub(super) fn parse_time(s: &[u8]) -> Result<(Timestamp, usize), ParseError> {
-    // One digit more than allowed is read so that too many digits are an error.
-    let (secs, n_secs) = read_digits(s, 1, 20);
-    if !(1..=19).contains(&n_secs) {
-        return Err(ParseError::Timestamp(
-            "seconds must be 1..=19 decimal digits",
-        ));
-    }
-    let mut i = 1 + n_secs;
-    if s.get(i) != Some(&b'.') {
-        return Err(ParseError::Timestamp("missing '.' in the timestamp"));
-    }
-    i += 1;
-    let (frac, digits) = read_digits(s, i, 10);
-    if !(1..=9).contains(&digits) {
-        return Err(ParseError::Timestamp(
-            "fraction must be 1..=9 decimal digits",
-        ));
-    }
-    i += digits;
-    if s.get(i) != Some(&b')') {
-        return Err(ParseError::Timestamp("missing ')'"));
-    }
-    const SCALE: [u32; 10] = [
-        1_000_000_000,
-        100_000_000,
-        10_000_000,
-        1_000_000,
-        100_000,
-        10_000,
-        1_000,
-        100,
-        10,
-        1,
-    ];
-    let time = Timestamp {
-        secs,
-        nanos: frac as u32 * SCALE[digits],
-        digits: digits as u8,
-    };
-    Ok((time, i + 1))
 }
 
 /// Parses the `<id>#<data>` part, following can-utils' `parse_canframe` grammar but strict:

@@ -15,7 +15,8 @@
 //! swapped bytes, `-8` raw DLC) are refused with [`ParseError::Unsupported`], which the reader
 //! turns into one error that ends the read, with a hint to record with `candump -L`.
 
-use super::parse::{ParseError, nibble, parse_time};
+use super::error::ParseError;
+use super::lex::{nibble, parse_time};
 use super::record::{Direction, LogRecord, Timestamp};
 use crate::can::frame::{
     CAN_ERR_FLAG, CAN_ERR_MASK, CAN_MAX_DLEN, CANFD_BRS, CANFD_ESI, CANFD_FDF, CanId, EFF_MAX,

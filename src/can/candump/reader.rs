@@ -2,7 +2,8 @@
 
 use std::io::{self, BufRead};
 
-use super::parse::{LineError, ParseError, parse_line_into};
+use super::error::{LineError, ParseError};
+use super::parse::parse_line_into;
 use super::record::{EMPTY_RECORD, LogRecord};
 
 /// Longest line kept: a 64-byte FD frame line with a 19-digit timestamp is under 200 bytes.

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use super::parse::ParseError;
+use super::error::ParseError;
 use crate::can::frame::Frame;
 
 /// A log timestamp; `digits` (6 or 9 in can-utils logs) is kept so a rewrite is identical.
