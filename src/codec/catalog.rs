@@ -1,46 +1,17 @@
 //! The frame catalog: every message of a set of DBC files, compiled once at start-up.
 
 use std::collections::HashMap;
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use can_dbc::Dbc;
 
 use super::compile::{compile_message, parse_error};
+// Kept under `codec::catalog::` too, where callers have always found them.
+use super::error::err;
+pub use super::error::{CatalogError, ENCODING_ATTRIBUTE};
 use super::message::{DecodeError, DecodeReport, EncodeError, EncodeReport, MessageDef};
 use super::signal::{Payload, SignalCodec};
 use crate::can::frame::{CANFD_MAX_DLEN, CanId, Frame, SFF_MAX};
-
-/// The attribute naming an ARINC word's encoding, on its `<W>_LABEL` signal.
-pub const ENCODING_ATTRIBUTE: &str = "ArincEncoding";
-
-/// A DBC problem, located: file, and where known line, message and signal.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct CatalogError {
-    pub file: PathBuf,
-    pub line: Option<usize>,
-    pub message: Option<String>,
-    pub signal: Option<String>,
-    pub reason: String,
-}
-
-impl fmt::Display for CatalogError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
-        if let Some(l) = self.line {
-            write!(f, ":{l}")?;
-        }
-        if let Some(m) = &self.message {
-            write!(f, ": message {m}")?;
-        }
-        if let Some(s) = &self.signal {
-            write!(f, ", signal {s}")?;
-        }
-        write!(f, ": {}", self.reason)
-    }
-}
-
-impl std::error::Error for CatalogError {}
 
 /// A config asked for a message or signal the catalog does not have.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -84,16 +55,6 @@ pub struct Catalog {
     standard: Vec<u32>,
     extended: HashMap<u32, u32>,
     by_name: HashMap<String, u32>,
-}
-
-pub(super) fn err(file: &Path, reason: impl Into<String>) -> CatalogError {
-    CatalogError {
-        file: file.to_path_buf(),
-        line: None,
-        message: None,
-        signal: None,
-        reason: reason.into(),
-    }
 }
 
 impl Catalog {

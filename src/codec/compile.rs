@@ -8,7 +8,7 @@ use can_dbc::{
 };
 
 use super::arinc429::Encoding;
-use super::catalog::{CatalogError, ENCODING_ATTRIBUTE, err};
+use super::error::{CatalogError, ENCODING_ATTRIBUTE, err};
 
 /// The attribute giving a message's transmission period in ms.
 pub const CYCLE_TIME_ATTRIBUTE: &str = "GenMsgCycleTime";

@@ -35,6 +35,7 @@
 pub mod arinc429;
 pub mod catalog;
 mod compile;
+mod error;
 pub mod message;
 pub mod signal;
 pub mod units;
