@@ -12,7 +12,7 @@
 //! Flights are folded in one at a time ([`Accumulator::add`]), so memory does not grow with N.
 
 use super::flight::{FlightResult, nees_dof};
-use super::report::{AtEnds, chi2_quantile};
+use super::stats::{AtEnds, chi2_quantile, rate};
 use crate::nav::state::{Active, Group};
 use serde::Serialize;
 
@@ -151,7 +151,6 @@ impl Accumulator {
         };
         let rms = ends(&self.err2);
         let pure = ends(&self.pure_err2);
-        let rate = |m: f64, t: f64| m / 1852.0 / (t / 3600.0);
         let rate_ends = |a: &AtEnds| AtEnds {
             end_of_cruise: rate(a.end_of_cruise, end_of_cruise),
             landing: rate(a.landing, landing),

@@ -2,44 +2,17 @@
 //! summary of a run (with the Monte Carlo, observability and smoother reports beside them).
 
 use super::flight::{FlightResult, Record};
+// The tables and helpers live in leaves (monte_carlo and smoothing take them without importing
+// the summariser back); the CLI's are re-exported here, where it has always found them.
+pub use super::paper::{PAPER_RATES, PAPER_TABLE2, PAPER_TABLE3};
+pub use super::stats::chi2_quantile;
+use super::stats::{AtEnds, rate};
 use crate::nav::aid::air_data::AirAngles;
 use crate::nav::navigator::{ErrorModel, Mode};
 use crate::nav::params::{WindModelId, si};
 use crate::nav::state::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-/// The paper's Table 2 times (s) and 1σ attitude errors (arcmin), φx, φy, φz. The φy entry at
-/// 2613 s is printed 0.0386 (an OCR slip for 0.5386, by its neighbours).
-pub const PAPER_TABLE2: [(u32, [f64; 3]); 7] = [
-    (440, [1.035, 0.8812, 9.947]),
-    (2240, [0.8378, 0.6709, 10.68]),
-    (2365, [0.7874, 0.6042, 10.52]),
-    (2411, [0.7324, 0.5366, 1.811]),
-    (2613, [0.6787, 0.5386, 1.7135]),
-    (2680, [0.6407, 0.4968, 1.2093]),
-    (5228, [0.6228, 0.4506, 6.8907]),
-];
-
-/// The paper's Table 3 times (s) and 1σ gyro drifts (°/h), εx, εy, εz.
-pub const PAPER_TABLE3: [(u32, [f64; 3]); 7] = [
-    (440, [0.1025, 0.1004, 0.2080]),
-    (2240, [0.0526, 0.0581, 0.2006]),
-    (2365, [0.0495, 0.0582, 0.1973]),
-    (2411, [0.0477, 0.0455, 0.1655]),
-    (2613, [0.0459, 0.0456, 0.1640]),
-    (2680, [0.0443, 0.0455, 0.1545]),
-    (3600, [0.0447, 0.0474, 0.1529]),
-];
-
-/// The paper's position error rates (nmi/h): pure INS and integrated.
-pub const PAPER_RATES: (f64, f64) = (10.0, 2.79);
-
-#[derive(Debug, Clone, Copy, Serialize, PartialEq)]
-pub struct AtEnds {
-    pub end_of_cruise: f64,
-    pub landing: f64,
-}
 
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Attitude {
@@ -112,11 +85,6 @@ pub fn at(records: &[Record], t: f64) -> &Record {
             .total_cmp(&(records[b].t - t).abs())
     });
     &records[best.unwrap_or(0)]
-}
-
-/// σ (m) → nmi per hour of flight at time `t`.
-pub fn rate(sigma_m: f64, t: f64) -> f64 {
-    sigma_m / 1852.0 / (t / 3600.0)
 }
 
 pub struct PureCovariance<'a>(pub &'a [(f64, StateVec, f64)]);
@@ -197,12 +165,6 @@ pub fn rates(
     let closed = ends(&|t| at(&flight.records, t).true_horizontal_m);
     let pure_true = ends(&|t| at(&flight.records, t).pure_true_horizontal_m);
     (pure_rate, int_rate, ratio, closed, pure_true)
-}
-
-/// Chi-square quantile by the Wilson–Hilferty approximation (accurate to < 0.5 % for k ≥ 10).
-pub fn chi2_quantile(k: f64, z: f64) -> f64 {
-    let a = 2.0 / (9.0 * k);
-    k * (1.0 - a + z * a.sqrt()).powi(3)
 }
 
 /// What a summary says about how it was run.

@@ -4,7 +4,7 @@
 //! total drift (compensation commanded + residual state) at the paper's Table 3 times.
 
 use super::flight::FlightResult;
-use super::report::PAPER_TABLE3;
+use super::paper::PAPER_TABLE3;
 use crate::nav::params::si;
 use crate::nav::state::*;
 use serde::Serialize;
