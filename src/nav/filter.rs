@@ -17,6 +17,15 @@ pub struct ScalarMeasurement {
     pub r: f64,
 }
 
+/// A measurement that passed the gate: `P h`, its innovation variance `S = h P hᵀ + r` (> 0)
+/// and its innovation `ν = z − h x`, what the update's gain is made of.
+#[derive(Debug, Clone, Copy)]
+pub struct Innovation {
+    pub ph: StateVec,
+    pub s: f64,
+    pub nu: f64,
+}
+
 /// Outcome of fusing one measurement (PX4's estimator_aid_source record, in spirit).
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct FusionStatus {
@@ -238,10 +247,20 @@ impl Kalman {
         h.max_asymmetry = h.max_asymmetry.max(asym);
     }
 
-    /// Fuses one scalar measurement at time `t` unless its normalised innovation squared exceeds
-    /// `gate` (a chi-square threshold with one degree of freedom). `status` carries the previous
-    /// record in and the new one out.
-    pub fn update(&mut self, t: f64, m: &ScalarMeasurement, gate: f64, status: &mut FusionStatus) {
+    /// Gates `m` at time `t`: its normalised innovation squared ν²/S against `gate` (a
+    /// chi-square threshold with one degree of freedom), the outcome recorded in `status` (the
+    /// previous record in, the new one out). An S that is not positive (a negative `r`, a
+    /// broken covariance) is rejected rather than divided by, and so is a NaN (a corrupt
+    /// observation). The one gate of the filter: [`update`](Self::update) fuses what passes,
+    /// [`AidStatus::check`](super::aid::AidStatus::check) only records it. Returns what the
+    /// update needs when `m` passed.
+    pub fn gate(
+        &self,
+        t: f64,
+        m: &ScalarMeasurement,
+        gate: f64,
+        status: &mut FusionStatus,
+    ) -> Option<Innovation> {
         // P h over the non-zero entries of h (a handful of the 24).
         let mut ph = StateVec::zeros();
         for &k in self.active.indices() {
@@ -271,9 +290,15 @@ impl Kalman {
             fused_count: status.fused_count + u64::from(!rejected),
             rejected_count: status.rejected_count + u64::from(rejected),
         };
-        if rejected {
+        (!rejected).then_some(Innovation { ph, s, nu })
+    }
+
+    /// Fuses one scalar measurement at time `t` unless the [`gate`](Self::gate) rejects it.
+    /// `status` carries the previous record in and the new one out.
+    pub fn update(&mut self, t: f64, m: &ScalarMeasurement, gate: f64, status: &mut FusionStatus) {
+        let Some(Innovation { ph, s, nu }) = self.gate(t, m, gate, status) else {
             return;
-        }
+        };
         let k = ph / s;
         self.x += k * nu;
         self.joseph(&k, &ph, s);
@@ -447,5 +472,27 @@ mod tests {
         );
         assert!(st.rejected);
         assert_eq!(kf.x, StateVec::zeros());
+    }
+
+    /// S = hPhᵀ + r ≤ 0 is no variance: the gate rejects it (ν²/S < 0 would otherwise pass, and
+    /// the gain K = Ph/S would be nonsense) and the filter stays as it was.
+    #[test]
+    fn gate_rejects_a_non_positive_innovation_variance() {
+        let mut kf = Kalman::new(StateMat::identity(), Active::all());
+        let mut h = StateVec::zeros();
+        h[1] = 1.0;
+        let mut st = FusionStatus::default();
+        // S = 1 + r: zero, then negative; ν = 0.5, then 0 (0/0 would be NaN).
+        for (z, r, s) in [(0.5, -1.0, 0.0), (0.5, -3.0, -2.0), (0.0, -1.0, 0.0)] {
+            let m = ScalarMeasurement { z, h, r };
+            assert!(kf.gate(1.0, &m, 9.0, &mut st).is_none());
+            assert_eq!((st.innovation_variance, st.test_ratio), (s, f64::INFINITY));
+            kf.update(1.0, &m, 9.0, &mut st);
+            assert!(st.rejected && !st.fused);
+            assert_eq!(st.test_ratio, f64::INFINITY);
+            assert_eq!(kf.x, StateVec::zeros());
+            assert_eq!(kf.p, StateMat::identity());
+        }
+        assert_eq!((st.fused_count, st.rejected_count), (0, 6));
     }
 }

@@ -68,8 +68,9 @@ impl AidStatus {
         st.fused
     }
 
-    /// Gates `m` as [`fuse`](Self::fuse) would, recording the outcome under `aid`, without
-    /// updating the filter (a measurement used another way: mode 1's valve heading).
+    /// Gates `m` with [`Kalman::gate`], as [`fuse`](Self::fuse) does, recording the outcome
+    /// under `aid`, without updating the filter (a measurement used another way: mode 1's valve
+    /// heading).
     pub fn check(
         &mut self,
         kf: &Kalman,
@@ -78,27 +79,53 @@ impl AidStatus {
         m: &ScalarMeasurement,
         gate: f64,
     ) -> bool {
-        let st = &mut self.0[aid as usize];
-        let s = m.h.dot(&(kf.p * m.h)) + m.r;
-        let nu = m.z - m.h.dot(&kf.x);
-        let test_ratio = nu * nu / (s * gate);
-        let rejected = test_ratio.is_nan() || test_ratio > 1.0;
-        *st = FusionStatus {
-            observation: m.z,
-            variance: m.r,
-            innovation: nu,
-            innovation_variance: s,
-            test_ratio,
-            rejected,
-            fused: !rejected,
-            time_last_fuse: if rejected { st.time_last_fuse } else { t },
-            fused_count: st.fused_count + u64::from(!rejected),
-            rejected_count: st.rejected_count + u64::from(rejected),
-        };
-        !rejected
+        kf.gate(t, m, gate, &mut self.0[aid as usize]).is_some()
     }
 
     pub(crate) fn set(&mut self, aid: Aid, st: FusionStatus) {
         self.0[aid as usize] = st;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nav::state::{Active, StateMat, StateVec};
+
+    fn measurement(z: f64, r: f64) -> ScalarMeasurement {
+        let mut h = StateVec::zeros();
+        h[1] = 1.0;
+        ScalarMeasurement { z, h, r }
+    }
+
+    /// S = P₁₁ + r ≤ 0 is no variance: rejected, not divided by (ν²/S < 0 would pass the gate).
+    #[test]
+    fn check_rejects_a_non_positive_innovation_variance() {
+        let kf = Kalman::new(StateMat::identity(), Active::all());
+        let mut status = AidStatus::default();
+        for (r, s) in [(-1.0, 0.0), (-3.0, -2.0)] {
+            assert!(!status.check(&kf, 1.0, Aid::Heading, &measurement(0.5, r), 9.0));
+            let st = status.get(Aid::Heading);
+            assert_eq!(st.innovation_variance, s);
+            assert_eq!(st.test_ratio, f64::INFINITY);
+            assert!(st.rejected && !st.fused);
+        }
+        assert_eq!(status.get(Aid::Heading).rejected_count, 2);
+    }
+
+    /// `check` records exactly what `fuse` records; only `fuse` changes the filter.
+    #[test]
+    fn check_records_what_fuse_records() {
+        let kf = Kalman::new(StateMat::identity(), Active::all());
+        let (mut checked, mut fused) = (AidStatus::default(), AidStatus::default());
+        for (t, z) in [(1.0, 0.5), (2.0, 10.0)] {
+            let m = measurement(z, 1.0);
+            let ok = checked.check(&kf, t, Aid::Altitude, &m, 9.0);
+            let mut fusing = kf.clone();
+            assert_eq!(fused.fuse(&mut fusing, t, Aid::Altitude, &m, 9.0), ok);
+            assert_eq!(checked.get(Aid::Altitude), fused.get(Aid::Altitude));
+        }
+        assert_eq!(checked.get(Aid::Altitude).fused_count, 1);
+        assert_eq!(checked.get(Aid::Altitude).rejected_count, 1);
     }
 }
