@@ -35,11 +35,3 @@ pub fn clear(x: &mut StateVec) {
     }
     x.fixed_rows_mut::<3>(EPS_ID).fill(0.0);
 }
-
-/// Moves the INS error estimate out of `x` into a reset, and the drift estimate into a drift
-/// compensation increment (rad/s, to be subtracted from the platform's torquing rate).
-pub fn take(x: &mut StateVec) -> (Reset, Vector3<f64>) {
-    let out = peek(x);
-    clear(x);
-    out
-}

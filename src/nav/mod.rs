@@ -10,7 +10,9 @@
 //!
 //! Steps, as named functions: [`model::system_matrix`] → [`discretize::discretize`] →
 //! [`filter::Kalman::predict`] → [`aid`] measurement rows → [`filter::Kalman::update`] (Joseph form,
-//! gated) → [`feedback::take`].
+//! gated by [`filter::Kalman::gate`]) → [`feedback::peek`] (the reset and drift compensation
+//! due, [`navigator::Navigator::command_due`]) → [`feedback::clear`] once the command is on its
+//! way ([`navigator::Navigator::commit`]).
 
 pub mod aid;
 pub mod atmosphere;
