@@ -23,6 +23,19 @@ use std::borrow::Cow;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+/// `v` must be a finite number above zero (an interval, a time constant, a scale): the one
+/// check of it, so that every file refuses such a value in the same words.
+pub fn positive(key: &str, v: f64) -> Result<(), Invalid> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Invalid::new(
+            key,
+            format!("must be a positive number, got {v}"),
+        ))
+    }
+}
+
 /// Where a configuration file (TOML or DBC) is: on disk, or in the tree built into the binary.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Origin {
@@ -291,6 +304,25 @@ fn key_path(path: &serde_path_to_error::Path, message: &str) -> String {
 mod tests {
     use super::*;
     use serde::Deserialize;
+
+    #[test]
+    fn positive_takes_finite_values_above_zero_only() {
+        assert_eq!(positive("a.b", 1e-300), Ok(()));
+        for (v, shown) in [
+            (0.0, "0"),
+            (-2.5, "-2.5"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+        ] {
+            assert_eq!(
+                positive("a.b", v),
+                Err(Invalid::new(
+                    "a.b",
+                    format!("must be a positive number, got {shown}")
+                ))
+            );
+        }
+    }
 
     #[derive(Debug, Deserialize)]
     #[serde(deny_unknown_fields)]

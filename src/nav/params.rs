@@ -2,7 +2,7 @@
 //! with conversion to SI. Values live in `config/nav.toml`; every value the paper does not give is
 //! stated there with its reasoning.
 
-use crate::config::{ConfigError, ConfigSource, Invalid};
+use crate::config::{ConfigError, ConfigSource, Invalid, positive};
 use serde::Deserialize;
 
 const ARCMIN: f64 = std::f64::consts::PI / (180.0 * 60.0);
@@ -261,12 +261,7 @@ impl ErrorSources {
             ),
         ];
         for (k, v) in checks {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Invalid::new(
-                    k,
-                    format!("must be a positive number, got {v}"),
-                ));
-            }
+            positive(k, v)?;
         }
         let s = &self.initial_sigma;
         let sigmas = [

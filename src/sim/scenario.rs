@@ -47,7 +47,7 @@ use std::fmt;
 
 use serde::Deserialize;
 
-use crate::config::Invalid;
+use crate::config::{Invalid, positive};
 
 /// Highest altitude a scenario may reach (m); above it the model (and the air data) is out of
 /// its range.
@@ -439,15 +439,6 @@ impl Check {
         }
     }
 
-    fn positive(&self, k: &str, x: f64) -> Result<(), Invalid> {
-        self.finite(k, x)?;
-        if x > 0.0 {
-            Ok(())
-        } else {
-            Err(self.fail(k, format!("must be > 0, got {x}")))
-        }
-    }
-
     fn range(&self, k: &str, x: f64, lo: f64, hi: f64, unit: &str) -> Result<(), Invalid> {
         self.finite(k, x)?;
         if (lo..=hi).contains(&x) {
@@ -542,7 +533,7 @@ impl Check {
 
     fn until(&self, k: &str, x: Option<f64>) -> Result<(), Invalid> {
         match x {
-            Some(x) => self.positive(k, x),
+            Some(x) => positive(k, x).map_err(|e| self.fail(k, e.reason)),
             None => Ok(()),
         }
     }
@@ -687,6 +678,23 @@ fn check_values(s: &Scenario) -> Result<(), Invalid> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `until_s` is refused unless it is a finite time above zero, in the words of
+    /// [`crate::config::positive`], under the segment's key.
+    #[test]
+    fn until_must_be_a_positive_number() {
+        for (v, shown) in [("0.0", "0"), ("-5.0", "-5"), ("inf", "inf"), ("nan", "NaN")] {
+            let text = format!(
+                "name = \"t\"\n[start]\nlat_deg = 35.0\nlon_deg = 109.0\nalt_m = 5000.0\n\
+                 heading_deg = 75.0\nspeed_mps = 200.0\n[[segments]]\nkind = \"cruise\"\n\
+                 until_s = {v}\n"
+            );
+            let s: Scenario = toml::from_str(&text).unwrap();
+            let e = s.check().unwrap_err();
+            assert_eq!(e.key, "segments[0].until_s");
+            assert_eq!(e.reason, format!("must be a positive number, got {shown}"));
+        }
+    }
 
     /// A segment table with `kind` and `keys` (values of the right type, not necessarily
     /// flyable: the conversion is what is tested).
