@@ -27,7 +27,10 @@
 //!   serde derives, then the owner's validation, every error with file, key path and line;
 //!   found through one search path that ends with the defaults built into the binary.
 //!
-//! `nav` and `sim` import nothing from `can`, `codec` or tokio.
+//! No module imports one above it in the order `can`, `codec`, `config`, `wire`, `nav`, `sim`,
+//! `engine`, `rig`, `replay`, `driver`, `cli`; `nav` imports only `config`, `sim` only `config`
+//! and `nav`, and neither names tokio or socketcan. `tests/layering.rs` holds this, and that no
+//! files import each other round a circle.
 
 pub mod can;
 pub mod cli;
