@@ -28,7 +28,10 @@
 //!   serde derives, then the owner's validation, every error with file, key path and line;
 //!   found through one search path that ends with the defaults built into the binary.
 //!
-//! `nav` and `sim` import nothing from `can`, `codec` or tokio.
+//! No module imports one above it in the order `can`, `codec`, `config`, `wire`, `nav`, `sim`,
+//! `engine`, `rig`, `replay`, `driver`, `cli`; `nav` imports only `config`, `sim` only `config`
+//! and `nav`, and neither names tokio or socketcan. `tests/layering.rs` holds this, and that no
+//! files import each other round a circle.
 //!
 //! Outside `src/`: `dbc/` the frame catalog, `config/` the gateway configurations, error sources
 //! and scenarios (both built into the binary by `build.rs`), `packaging/` the systemd unit,

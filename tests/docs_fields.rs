@@ -1,5 +1,5 @@
 //! `docs/equipment.md` lists every field a gateway configuration can map, as the code defines
-//! them: the table between its `fields` markers is `adins::wire::fields::reference_table()`.
+//! them: the table between its `fields` markers is `adins::wire::group::reference_table()`.
 
 #[test]
 fn the_field_reference_in_the_docs_is_the_codes() {
@@ -10,7 +10,7 @@ fn the_field_reference_in_the_docs_is_the_codes() {
     let (begin, end) = ("<!-- fields:begin -->\n", "<!-- fields:end -->");
     let from = doc.find(begin).expect("fields:begin marker") + begin.len();
     let to = doc.find(end).expect("fields:end marker");
-    let want = adins::wire::fields::reference_table();
+    let want = adins::wire::group::reference_table();
     if std::env::var_os("ADINS_BLESS").is_some() {
         let text = format!("{}{want}{}", &doc[..from], &doc[to..]);
         std::fs::write(&path, text).unwrap();

@@ -10,7 +10,8 @@ use crate::engine::config::GatewayConfig;
 use crate::nav::earth;
 use crate::sim::scenario::Scenario;
 use crate::sim::trajectory::Trajectory;
-use crate::wire::fields::{Group, Need, reset};
+use crate::wire::Group;
+use crate::wire::fields::{Need, reset};
 use crate::wire::{Command, CompiledGroup, Output, Term};
 
 /// The extremes of a flight.

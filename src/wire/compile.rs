@@ -1,7 +1,8 @@
 //! Field maps compiled against the catalog: each field's signals resolved to slots and ARINC
 //! words, their units checked against the field's quantity and converted to SI.
 
-use super::fields::{Combine, Group, Need};
+use super::fields::{Combine, Need};
+use super::group::Group;
 use crate::codec::catalog::{Catalog, MsgIndex};
 use crate::codec::units::{Conversion, conversion};
 use crate::config::Invalid;
@@ -88,7 +89,7 @@ impl CompiledSource {
 pub fn term(
     catalog: &Catalog,
     key: &str,
-    field: &super::FieldSpec,
+    field: &super::fields::FieldSpec,
     name: &str,
 ) -> Result<Term, Invalid> {
     let (msg, sig) = name

@@ -5,12 +5,14 @@
 
 pub mod compile;
 pub mod fields;
+pub mod group;
 pub mod output;
 pub mod sensor;
 pub mod writer;
 
 pub use compile::{CompiledGroup, CompiledSource, Term};
-pub use fields::{Combine, FieldSpec, Group, Need};
+pub use fields::{Combine, FieldSpec, Need};
+pub use group::Group;
 pub use output::{Command, Output};
 pub use sensor::{PerSensor, Sensor};
 pub use writer::GroupWriter;
