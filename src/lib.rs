@@ -20,8 +20,8 @@
 //! - [`rig`]: the simulated aircraft's devices as CAN frames (the `sim` world behind a DBC).
 //! - [`driver`]: the engine and the rig on real buses — the gateway daemon and the rig's
 //!   real-time loop, links and their outages, record file, status JSON, control, systemd notify.
-//! - [`replay`]: a candump log through the engine, driven as the daemon drives it (the loop
-//!   behind `adins replay` and `adins report`).
+//! - [`review`]: what a run leaves behind — a candump log replayed through the engine (the
+//!   loop behind `adins replay` and `adins report`).
 //! - [`cli`]: the `adins` subcommands, thin shells over the library.
 //! - [`config`]: reading configuration files (gateway, error sources, scenarios, DBC) one way:
 //!   serde derives, then the owner's validation, every error with file, key path and line;
@@ -36,7 +36,7 @@ pub mod config;
 pub mod driver;
 pub mod engine;
 pub mod nav;
-pub mod replay;
+pub mod review;
 pub mod rig;
 pub mod sim;
 pub mod wire;

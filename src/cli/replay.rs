@@ -6,7 +6,7 @@
 //! The frames the engine would have sent go to `DIR/sent.log` (stamped with the receive time
 //! of what caused them), its state history to `DIR/states.csv`, its final status to
 //! `DIR/status.json`. Deterministic: the same log gives bit-identical output. The loop is
-//! [`crate::replay::replay`], which `adins report` drives too.
+//! [`crate::review::replay::replay`], which `adins report` drives too.
 //!
 //! Exit status 3 (the outputs are written all the same) when the log held no decodable frame,
 //! or when the engine never navigated (no INS cycle accepted, or never aligned) unless
@@ -20,7 +20,7 @@ use crate::config::search::FileArg;
 use crate::engine::{Engine, RxTime};
 use crate::nav::navigator::Aid;
 use crate::nav::state::{N, NAMES, UNITS};
-use crate::replay::Observer;
+use crate::review::replay::Observer;
 use anyhow::{Context, Result, bail};
 use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -50,7 +50,7 @@ pub struct ReplayArgs {
     pub smoother_interval: f64,
 }
 
-pub use crate::replay::ReplayCounts;
+pub use crate::review::replay::ReplayCounts;
 
 /// What `adins replay` keeps: the frames the engine sent, and its states every interval.
 struct Keep<'a> {
@@ -112,7 +112,7 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
         states: StatesCsv::create(&tmp("states.csv"), args.record_interval)?,
         smoother_interval: (args.smoother_interval > 0.0).then_some(args.smoother_interval),
     };
-    let (mut n, outcome, engine) = crate::replay::replay(cfg, input, &mut keep)
+    let (mut n, outcome, engine) = crate::review::replay::replay(cfg, input, &mut keep)
         .with_context(|| format!("reading {}", args.log.display()))?;
     n.sessions = keep.states.sessions;
     keep.sent.flush()?;

@@ -15,7 +15,7 @@ use crate::nav::filter::FusionStatus;
 use crate::nav::navigator::{AID_COUNT, Aid};
 use crate::nav::sensors::wrap_pi;
 use crate::nav::state::*;
-use crate::replay::Observer;
+use crate::review::replay::Observer;
 use crate::rig::truth::TruthRow;
 use crate::wire::fields::ins;
 use nalgebra::{Matrix4, Vector4};

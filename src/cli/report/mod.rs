@@ -1,6 +1,6 @@
 //! `adins report LOG --out DIR`: a recorded session reviewed. The log is replayed through the
-//! engine exactly as `adins replay` does ([`crate::replay::replay`]), and what the engine did
-//! is written as
+//! engine exactly as `adins replay` does ([`crate::review::replay::replay`]), and what the
+//! engine did is written as
 //!
 //! - `DIR/report.html`: one self-contained page of plots (see [`figures`]);
 //! - `DIR/<source>.csv` for the sources and `DIR/gateway_<group>.csv` for what the gateway
@@ -95,7 +95,7 @@ pub fn run(args: ReportArgs) -> Result<std::process::ExitCode> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let mut col = collect::Collector::new(&cfg, &args.out, truth)?;
-    let (mut counts, outcome, engine) = crate::replay::replay(cfg, input, &mut col)
+    let (mut counts, outcome, engine) = crate::review::replay::replay(cfg, input, &mut col)
         .with_context(|| format!("reading {}", args.log.display()))?;
     counts.sessions = col.sessions;
     let mut files = vec!["report.html".to_string(), "summary.json".to_string()];

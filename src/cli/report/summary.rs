@@ -4,7 +4,7 @@
 use super::collect::{Collector, ResetKind};
 use crate::engine::Status;
 use crate::nav::navigator::Aid;
-use crate::replay::{Outcome, ReplayCounts};
+use crate::review::replay::{Outcome, ReplayCounts};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
