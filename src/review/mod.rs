@@ -3,5 +3,10 @@
 //!
 //! - [`replay`]: a candump log through the engine, driven as the daemon drives it (the loop
 //!   behind `adins replay` and `adins report`).
+//! - [`cycles`]: a log's frames assembled into source cycles as the engine assembles them, one
+//!   row per cycle in SI (`adins decode --wide`, the report's source CSV files).
+//! - [`format`]: numbers, times and hex appended to an output buffer, fast (decode and CSVs).
 
+pub mod cycles;
+pub mod format;
 pub mod replay;

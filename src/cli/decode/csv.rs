@@ -7,11 +7,11 @@
 //! messages with `--message`/`--id` for a compact table. ARINC label, SDI, SSM and parity
 //! signals are left out: their problems are in `errors`.
 
-use super::num::{push_csv_field, push_f64, push_hex, push_time};
 use super::plan::{Errors, Plan, View};
 use crate::can::candump::Direction;
 use crate::can::frame::CanId;
 use crate::codec::Catalog;
+use crate::review::format::{push_csv_field, push_f64, push_hex, push_time};
 
 const COMMAS: [u8; 256] = [b','; 256];
 

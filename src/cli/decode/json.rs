@@ -13,12 +13,12 @@
 //! "controller":["tx_warning"],"protocol":[],"protocol_location":null,"canh":null,"canl":null,
 //! "tx_errors":97,"rx_errors":3}` (the kernel's classes and details, [`ErrorReport`]).
 
-use super::num::{
-    push_f64, push_frag, push_hex_bytes, push_json_str, push_octal3, push_time, push_u64,
-};
 use super::plan::{Errors, View};
 use crate::can::candump::Direction;
 use crate::can::error_frame::ErrorReport;
+use crate::review::format::{
+    push_f64, push_frag, push_hex_bytes, push_json_str, push_octal3, push_time, push_u64,
+};
 
 pub fn write(out: &mut Vec<u8>, v: &View<'_>, slots: &[f64], errs: &Errors) {
     let frame = &v.rec.frame;

@@ -13,10 +13,8 @@ mod blocks;
 mod csv;
 mod filter;
 mod json;
-pub(crate) mod num;
 mod plan;
 mod text;
-pub mod wide;
 
 use std::fs::File;
 use std::io::{self, Read, Write};
@@ -33,6 +31,7 @@ use crate::can::candump::{LogReader, ReadError};
 use crate::codec::{Catalog, DecodeError, MsgIndex};
 use crate::config::Origin;
 use crate::config::search::FileArg;
+use crate::review::cycles::Wide;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct DecodeArgs {
@@ -150,7 +149,7 @@ pub fn run(args: DecodeArgs) -> anyhow::Result<ExitCode> {
         return Err(exit::usage("--wide is for --format csv"));
     }
     let mut wide = if args.wide {
-        Some(wide::Wide::new(
+        Some(Wide::new(
             super::files::gateway(&args.gateway_config)?,
             &args.sources,
         )?)
@@ -253,7 +252,7 @@ fn decode_block(
     block: &[u8],
     out: &mut Vec<u8>,
     scratch: &mut Scratch,
-    mut wide: Option<&mut wide::Wide>,
+    mut wide: Option<&mut Wide>,
 ) -> BlockResult {
     let (catalog, plan, opts) = (ctx.catalog, ctx.plan, ctx.opts);
     let mut reader = LogReader::new(block);
@@ -420,7 +419,7 @@ pub fn decode_stream<R: Read + Send, W: Write + Send>(
     name: &str,
     out: W,
     opts: &Options,
-    wide: Option<&mut wide::Wide>,
+    wide: Option<&mut Wide>,
 ) -> anyhow::Result<Summary> {
     let plan = Plan::new(catalog, opts.filter.clone()).map_err(exit::usage)?;
     let ctx = Ctx {

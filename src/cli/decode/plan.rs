@@ -5,12 +5,12 @@
 use std::fmt::Write as _;
 
 use super::filter::Filter;
-use super::num::Frag;
 use crate::can::candump::LogRecord;
 use crate::can::error_frame::ErrorReport;
 use crate::can::frame::FrameKind;
 use crate::codec::arinc429::Ssm;
 use crate::codec::{Catalog, DecodeError, DecodeReport, MessageDef};
+use crate::review::format::Frag;
 
 pub const WORD_LETTERS: &[u8; 16] = b"ABCDEFGHIJKLMNOP";
 
@@ -109,7 +109,7 @@ fn choice_table(choices: &[(i64, String)]) -> (i64, Vec<Option<(Frag, Frag)>>) {
 
 fn json_name(s: &str) -> String {
     let mut v = Vec::new();
-    super::num::push_json_str(&mut v, s);
+    crate::review::format::push_json_str(&mut v, s);
     String::from_utf8(v).unwrap_or_default()
 }
 

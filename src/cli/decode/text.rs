@@ -9,10 +9,10 @@
 //! (1765584000.123456) vcan0 280#...  FV_HDG(MHDG_DATA: -11.25 deg, MHDGF_DATA: 0.0123 deg)
 //! ```
 
-use super::num::{push_f64, push_frag, push_octal3, push_time};
 use super::plan::{Errors, View};
 use crate::can::candump::{Direction, format_frame};
 use crate::codec::MessageDef;
+use crate::review::format::{push_f64, push_frag, push_octal3, push_time};
 
 /// `(secs.frac) iface ID#DATA[ R|T]`, as candump -L writes it (no time for screen output
 /// that had none).

@@ -9,11 +9,11 @@
 
 use crate::can::candump::LogRecord;
 use crate::can::frame::Frame;
-use crate::cli::decode::num::{push_csv_field, push_f64};
-use crate::cli::decode::wide::Wide;
 use crate::codec::Catalog;
 use crate::engine::RxTime;
 use crate::engine::config::{GatewayConfig, SOURCES};
+use crate::review::cycles::Wide;
+use crate::review::format::{push_csv_field, push_f64};
 use crate::wire::{Combine, CompiledGroup, Group};
 use anyhow::{Context, Result};
 use std::fs::File;

@@ -1,5 +1,6 @@
-//! Appending numbers, times and hex to the output buffer without the `fmt` machinery: the
-//! decode itself runs at over 10 M frames/s, so formatting is what sets the speed.
+//! Appending numbers, times and hex to the output buffer without the `fmt` machinery (`adins
+//! decode`'s output, the report's CSV files): the decode itself runs at over 10 M frames/s, so
+//! formatting is what sets the speed.
 
 use crate::can::candump::Timestamp;
 

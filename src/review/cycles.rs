@@ -1,4 +1,5 @@
-//! `--format csv --wide`: one row per source cycle, the gateway's own view of the sensors.
+//! `adins decode --format csv --wide` and the report's source CSV files: one row per source
+//! cycle, the gateway's own view of the sensors.
 //! Columns are the fields each source maps (unmapped optional fields are left out), in SI.
 //!
 //! The gateway config (`config/gateway.toml`) maps each source's fields to sums of DBC
@@ -18,7 +19,7 @@
 //! This file is the only place `adins decode` touches the engine: `GatewayConfig`, its
 //! `compiled` sources, `Assembler::new`/`on_message`/`values` and `Step`.
 
-use super::num::{push_csv_field, push_f64, push_time};
+use super::format::{push_csv_field, push_f64, push_time};
 use crate::can::candump::LogRecord;
 use crate::codec::{Catalog, DecodeReport};
 use crate::engine::assembly::{Assembler, Step};
