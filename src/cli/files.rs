@@ -8,6 +8,7 @@ use crate::engine::config::GatewayConfig;
 use crate::nav::params::ErrorSources;
 use crate::sim::scenario::Scenario;
 use crate::sim::scenario_file;
+use std::path::Path;
 
 /// Where `arg` leads, and its text.
 pub fn read(arg: &FileArg, kind: Kind) -> Result<(ConfigSource, Found), ConfigError> {
@@ -33,6 +34,17 @@ pub fn scenario(arg: &FileArg) -> Result<Scenario, ConfigError> {
 /// The DBC set `adins decode` reads without `--dbc`: the `dbc/` directory of the first root
 /// that has one (the built-in tree has).
 pub fn default_dbc_dir() -> Result<Found, ConfigError> {
-    let found = SearchPath::from_env().find_rel(std::path::Path::new("dbc"), true)?;
+    let found = SearchPath::from_env().find_rel(Path::new("dbc"), true)?;
     found.ok_or_else(|| ConfigError::new("dbc/", "", "no dbc/ directory on the search path"))
+}
+
+/// The log to read: a file, or stdin for `-`.
+pub fn open_log(path: &Path) -> anyhow::Result<Box<dyn std::io::BufRead>> {
+    use anyhow::Context as _;
+    Ok(if path.as_os_str() == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
+        Box::new(std::io::BufReader::with_capacity(1 << 20, f))
+    })
 }

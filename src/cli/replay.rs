@@ -22,7 +22,7 @@ use crate::nav::navigator::Aid;
 use crate::nav::state::{N, NAMES, UNITS};
 use crate::review::replay::Observer;
 use anyhow::{Context, Result, bail};
-use std::io::{BufReader, BufWriter, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
@@ -81,16 +81,6 @@ impl Observer for Keep<'_> {
     }
 }
 
-/// The log to read: a file, or stdin for `-`.
-pub fn open_log(path: &Path) -> Result<Box<dyn std::io::BufRead>> {
-    Ok(if path.as_os_str() == "-" {
-        Box::new(std::io::stdin().lock())
-    } else {
-        let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-        Box::new(BufReader::with_capacity(1 << 20, f))
-    })
-}
-
 pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
     if !(args.record_interval > 0.0 && args.record_interval.is_finite()) {
         bail!("--record-interval must be a positive number of seconds");
@@ -101,7 +91,7 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
         ));
     }
     let cfg = files::gateway(&args.config)?;
-    let input = open_log(&args.log)?;
+    let input = files::open_log(&args.log)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
     let tmp = |n: &str| args.out.join(format!(".{n}.tmp"));

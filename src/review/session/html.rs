@@ -210,12 +210,12 @@ pub fn page(s: &Summary, sections: &[Section]) -> Result<String> {
             (Some(v), Some(l)) => {
                 format!(
                     " ({}, must be {} {})",
-                    super::plot::num(v),
+                    crate::review::plot::num(v),
                     c.sense,
-                    super::plot::num(l)
+                    crate::review::plot::num(l)
                 )
             }
-            (Some(v), None) => format!(" ({})", super::plot::num(v)),
+            (Some(v), None) => format!(" ({})", crate::review::plot::num(v)),
             _ => String::new(),
         };
         let _ = write!(

@@ -1,34 +1,18 @@
-//! `adins report LOG --out DIR`: a recorded session reviewed. The log is replayed through the
-//! engine exactly as `adins replay` does ([`crate::review::replay::replay`]), and what the
-//! engine did is written as
-//!
-//! - `DIR/report.html`: one self-contained page of plots (see [`figures`]);
-//! - `DIR/<source>.csv` for the sources and `DIR/gateway_<group>.csv` for what the gateway
-//!   sent ([`csvs`]);
-//! - `DIR/summary.json`: the figures and the verdict ([`summary`]).
-//!
-//! With `--truth FILE` (written by `adins rig --truth`, [`crate::rig::truth`]) the page shows
-//! the gateway's true errors against its 3σ, truth rows matched to INS cycles by source time
-//! (the INS time tag: the clock a rig's truth and a daemon's log share).
+//! `adins report LOG --out DIR`: a recorded session reviewed ([`crate::review::session`]:
+//! `report.html`, `summary.json` and the CSV files). With `--truth FILE` (the rig's truth,
+//! `adins rig --truth`) the page shows the gateway's true errors against its 3σ.
 //!
 //! Exit status 3 (everything written all the same) when a check fails: no decodable frame; the
 //! engine never navigated (unless `--allow-no-nav`); a mean NIS beyond `--max-nis`; with
 //! truth, a mean NEES beyond `--max-nees`, a true horizontal error beyond `--max-error-m`, or
 //! no truth row matching the log. `docs/report.md` describes the page and the files.
 
-mod collect;
-mod csvs;
-mod figures;
-mod html;
-mod plot;
-mod summary;
-
 use super::exit;
 use super::files;
-use super::replay::open_log;
 use crate::config::search::{FileArg, Kind};
 use crate::engine::config::GatewayConfig;
-use anyhow::{Context, Result};
+use crate::review::session::{self, Limits, Names};
+use anyhow::Result;
 use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
@@ -91,24 +75,8 @@ pub fn run(args: ReportArgs) -> Result<std::process::ExitCode> {
         Some(p) => crate::rig::truth::read(p)?,
         None => Vec::new(),
     };
-    let input = open_log(&args.log)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let mut col = collect::Collector::new(&cfg, &args.out, truth)?;
-    let (mut counts, outcome, engine) = crate::review::replay::replay(cfg, input, &mut col)
-        .with_context(|| format!("reading {}", args.log.display()))?;
-    counts.sessions = col.sessions;
-    let mut files = vec!["report.html".to_string(), "summary.json".to_string()];
-    for o in std::mem::take(&mut col.csv.outs) {
-        files.push(o.name.clone());
-        o.finish()?;
-    }
-    if let Some(gw) = col.gw.take() {
-        for (name, _) in gw.finish()? {
-            files.push(name);
-        }
-    }
-    let limits = summary::Limits {
+    let input = files::open_log(&args.log)?;
+    let limits = Limits {
         max_nis: args.max_nis,
         max_nees: args.max_nees,
         max_error_m: args.max_error_m,
@@ -117,40 +85,12 @@ pub fn run(args: ReportArgs) -> Result<std::process::ExitCode> {
     let log_name = args.log.display().to_string();
     let cfg_name = found.origin.to_string();
     let truth_name = args.truth.as_ref().map(|p| p.display().to_string());
-    let s = summary::build(
-        &col,
-        summary::Inputs {
-            log: &log_name,
-            config: &cfg_name,
-            truth: truth_name.as_deref(),
-            counts,
-            outcome,
-            status: engine.status(),
-            limits,
-            files,
-        },
-    );
-    let mut sections = vec![
-        figures::navigation(&col),
-        figures::measurements(&col),
-        figures::resets(&col),
-        figures::timeline(&col),
-        figures::frames(&col, html::sources_table(&s)),
-        figures::wind(&col),
-        figures::latency(&col, &s.latency.note),
-    ];
-    if let Some(t) = figures::truth(&col) {
-        sections.insert(1, t);
-    }
-    let page = html::page(&s, &sections)?;
-    let write = |name: &str, bytes: &[u8]| -> Result<()> {
-        let tmp = args.out.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, args.out.join(name))
-            .with_context(|| format!("moving {name} into place"))
+    let names = Names {
+        log: &log_name,
+        config: &cfg_name,
+        truth: truth_name.as_deref(),
     };
-    write("report.html", page.as_bytes())?;
-    write("summary.json", serde_json::to_string_pretty(&s)?.as_bytes())?;
+    let s = session::report(cfg, input, truth, limits, names, &args.out)?;
     eprintln!(
         "report: {} frames, {} INS cycles, {} reset sets; {}; wrote {}",
         s.replay.frames,

@@ -4,9 +4,9 @@
 //! first record), which also runs while the INS is silent.
 
 use super::collect::{CATEGORIES, Collector, ResetKind};
-use super::plot::{Item, Mark, Plot};
 use crate::nav::navigator::Aid;
 use crate::nav::state::*;
+use crate::review::plot::{Item, Mark, Plot};
 use plotters::style::RGBColor;
 
 pub const BLUE: RGBColor = RGBColor(31, 119, 180);
