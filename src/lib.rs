@@ -20,9 +20,12 @@
 //! - [`rig`]: the simulated aircraft's devices as CAN frames (the `sim` world behind a DBC).
 //! - [`driver`]: the engine and the rig on real buses — the gateway daemon and the rig's
 //!   real-time loop, links and their outages, record file, status JSON, control, systemd notify.
-//! - [`review`]: what a run leaves behind — a candump log replayed through the engine (the
-//!   loop behind `adins replay` and `adins report`).
-//! - [`cli`]: the `adins` subcommands, thin shells over the library.
+//! - [`review`]: what a run leaves behind, as library code (no arguments, no exit codes): a
+//!   candump log replayed through the engine (the loop behind `adins replay` and `adins
+//!   report`), a session's report, the sim's files and plots, with one state-table writer and
+//!   one plot canvas.
+//! - [`cli`]: the `adins` subcommands, thin shells over the library: arguments, file lookup,
+//!   printing and exit codes.
 //! - [`config`]: reading configuration files (gateway, error sources, scenarios, DBC) one way:
 //!   serde derives, then the owner's validation, every error with file, key path and line;
 //!   found through one search path that ends with the defaults built into the binary.

@@ -13,10 +13,6 @@ pub mod report;
 pub mod rig;
 pub mod run;
 pub mod sim;
-mod sim_csv;
-mod sim_log;
-mod sim_output;
-mod sim_plots;
 pub mod top;
 
 pub use logging::{LogFormat, Logging, init_logging};

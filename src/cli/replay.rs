@@ -18,11 +18,11 @@ use crate::can::candump::{LogRecord, LogWriter, ReadError, Timestamp};
 use crate::can::frame::Frame;
 use crate::config::search::FileArg;
 use crate::engine::{Engine, RxTime};
-use crate::nav::navigator::Aid;
-use crate::nav::state::{N, NAMES, UNITS};
+use crate::review::flight::engine_states::EngineStates;
+use crate::review::flight::states::smoothed_csv;
 use crate::review::replay::Observer;
 use anyhow::{Context, Result, bail};
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, clap::Args)]
@@ -57,7 +57,7 @@ struct Keep<'a> {
     log: &'a Path,
     tx_iface: String,
     sent: LogWriter<BufWriter<std::fs::File>>,
-    states: StatesCsv,
+    states: EngineStates,
     smoother_interval: Option<f64>,
 }
 
@@ -99,7 +99,7 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
         log: &args.log,
         tx_iface: cfg.file.bus.tx.clone(),
         sent: LogWriter::new(BufWriter::new(std::fs::File::create(tmp("sent.log"))?)),
-        states: StatesCsv::create(&tmp("states.csv"), args.record_interval)?,
+        states: EngineStates::create(&tmp("states.csv"), args.record_interval)?,
         smoother_interval: (args.smoother_interval > 0.0).then_some(args.smoother_interval),
     };
     let (mut n, outcome, engine) = crate::review::replay::replay(cfg, input, &mut keep)
@@ -113,7 +113,7 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
     if keep.smoother_interval.is_some() {
         match engine.navigator().smoothed() {
             Some(epochs) if !epochs.is_empty() => {
-                let csv = super::sim_csv::smoothed_csv(epochs.iter().map(|e| (e, None)))?;
+                let csv = smoothed_csv(epochs.iter().map(|e| (e, None)))?;
                 std::fs::write(tmp("smoothed.csv"), csv)?;
                 names.push("smoothed.csv");
             }
@@ -151,105 +151,4 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
         )));
     }
     Ok(std::process::ExitCode::SUCCESS)
-}
-
-/// `states.csv`: estimate, 1σ and the last fusion of every measurement, every `interval` s of
-/// source time, through every engine session of the log (a restart starts the rows over on its
-/// own time base).
-struct StatesCsv {
-    w: csv::Writer<BufWriter<std::fs::File>>,
-    interval: f64,
-    next_row: f64,
-    /// Restart count the rows were scheduled for.
-    restarts: u64,
-    sessions: u64,
-}
-
-impl StatesCsv {
-    fn create(path: &std::path::Path, interval: f64) -> Result<Self> {
-        let f = std::fs::File::create(path).with_context(|| format!("{}", path.display()))?;
-        let mut w = csv::Writer::from_writer(BufWriter::new(f));
-        let mut h = vec!["t_s".to_string(), "session".to_string()];
-        for kind in ["est", "sigma"] {
-            for i in 0..N {
-                h.push(format!(
-                    "{kind}_{}_{}",
-                    NAMES[i],
-                    UNITS[i].replace('/', "per")
-                ));
-            }
-        }
-        for a in Aid::ALL {
-            for col in [
-                "innovation",
-                "innovation_variance",
-                "test_ratio",
-                "rejected",
-            ] {
-                h.push(format!("{}_{col}", a.name()));
-            }
-        }
-        h.push("phase".into());
-        w.write_record(&h)?;
-        Ok(Self {
-            w,
-            interval,
-            next_row: f64::NEG_INFINITY,
-            restarts: 0,
-            sessions: 0,
-        })
-    }
-
-    fn row(&mut self, e: &Engine) -> Result<()> {
-        let c = e.counters();
-        if c.ins_cycles == 0 {
-            return Ok(());
-        }
-        if c.restarts != self.restarts {
-            self.restarts = c.restarts;
-            self.next_row = f64::NEG_INFINITY;
-        }
-        let now = e.now().secs();
-        if now < self.next_row {
-            return Ok(());
-        }
-        if !self.next_row.is_finite() {
-            self.sessions += 1;
-        }
-        self.next_row = if self.next_row.is_finite() {
-            self.next_row + self.interval
-        } else {
-            now + self.interval
-        };
-        let nav = e.navigator();
-        let mut rec: Vec<String> = Vec::with_capacity(4 * N);
-        rec.push(format!("{now:.6}"));
-        rec.push(self.sessions.to_string());
-        rec.extend(nav.estimate().iter().map(|v| format!("{v:e}")));
-        rec.extend(
-            nav.covariance()
-                .diagonal()
-                .iter()
-                .map(|v| format!("{:e}", v.sqrt())),
-        );
-        for a in Aid::ALL {
-            let s = nav.status(a);
-            rec.push(format!("{:e}", s.innovation));
-            rec.push(format!("{:e}", s.innovation_variance));
-            rec.push(format!("{:e}", s.test_ratio));
-            rec.push(u8::from(s.rejected).to_string());
-        }
-        rec.push(e.phase().name().to_string());
-        self.w.write_record(&rec)?;
-        Ok(())
-    }
-
-    fn finish(self) -> Result<()> {
-        let mut inner = self
-            .w
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("states.csv: {e}"))?;
-        inner.flush()?;
-        Ok(())
-    }
 }

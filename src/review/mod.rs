@@ -8,9 +8,13 @@
 //! - [`format`]: numbers, times and hex appended to an output buffer, fast (decode and CSVs).
 //! - [`session`]: a recorded session reviewed (`adins report`): the page, the CSV files and
 //!   the summary with its verdict.
-//! - [`plot`]: a plot described as data and drawn as SVG.
+//! - [`flight`]: what `adins sim` leaves behind (`states.csv`, `smoothed.csv`, the plots, the
+//!   bus log), and the one writer of state tables that `adins replay`'s `states.csv` uses too.
+//! - [`plot`]: the SVG surface every plot is drawn on, and a plot described as data (the
+//!   report's figures).
 
 pub mod cycles;
+pub mod flight;
 pub mod format;
 pub mod plot;
 pub mod replay;

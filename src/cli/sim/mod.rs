@@ -1,5 +1,7 @@
 //! `adins sim`: the paper's flight end to end in virtual time.
 
+mod table;
+
 use super::exit;
 use super::files;
 use crate::config::search::{FileArg, Kind};
@@ -9,6 +11,7 @@ use crate::nav::aid::air_data::AirAngles;
 use crate::nav::model::VerticalLoop;
 use crate::nav::navigator::{ErrorModel, Mode, NavigatorConfig};
 use crate::nav::params::{ErrorSources, WindModelId};
+use crate::review::flight::bus_log::BusLog;
 use crate::rig::closed_loop::{self, Sender};
 use crate::rig::{Rig, RigOptions};
 use crate::sim::experiment::{self, Progress};
@@ -220,9 +223,7 @@ pub fn run(args: SimArgs) -> Result<()> {
         }
         inputs.push(gw_src.text.into_bytes());
         let log = match &args.log {
-            Some(p) => Some(std::sync::Mutex::new(super::sim_log::BusLog::create(
-                p, &gw,
-            )?)),
+            Some(p) => Some(std::sync::Mutex::new(BusLog::create(p, &gw)?)),
             None => None,
         };
         let mc_cfg = FlightConfig {
@@ -280,9 +281,9 @@ pub fn run(args: SimArgs) -> Result<()> {
         config_hash: fnv1a(&parts),
     };
     let summary = crate::sim::report::summarise(meta, &exp);
-    super::sim_output::write_outputs(&args.out, &summary, &exp)?;
+    crate::review::flight::write(&args.out, &summary, &exp)?;
     if !args.quiet {
-        super::sim_output::print_table(&summary);
+        table::print_table(&summary);
         eprintln!("wrote {}", args.out.display());
     }
     if let Some(m) = args.max_error_m {

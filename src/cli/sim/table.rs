@@ -1,53 +1,7 @@
-//! What `adins sim` writes and prints: summary.json, states.csv, smoothed.csv, the plots, and
-//! the tables beside the paper's.
+//! What `adins sim` prints: the tables beside the paper's, the observability, the smoother and
+//! the Monte Carlo consistency.
 
-use crate::sim::experiment::Experiment;
 use crate::sim::report::{PAPER_RATES, PAPER_TABLE2, PAPER_TABLE3, Summary};
-use anyhow::{Context, Result};
-use std::path::Path;
-
-pub fn write_outputs(dir: &Path, summary: &Summary, exp: &Experiment) -> Result<()> {
-    let (main, pure, turns) = (&exp.main, &exp.pure, &exp.turn_intervals);
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let put = |name: &str, bytes: &[u8]| -> Result<()> {
-        // Write beside, then rename: a reader never sees half a file.
-        let tmp = dir.join(format!(".{name}.tmp"));
-        std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-        std::fs::rename(&tmp, dir.join(name))
-            .with_context(|| format!("renaming into {}", dir.display()))
-    };
-    put(
-        "summary.json",
-        serde_json::to_string_pretty(summary)?.as_bytes(),
-    )?;
-    put("states.csv", &super::sim_csv::states_csv(main, pure)?)?;
-    if let Some(sm) = &main.smoothed {
-        put(
-            "smoothed.csv",
-            &super::sim_csv::smoothed_csv(sm.iter().map(|(s, t)| (s, Some(t))))?,
-        )?;
-    }
-    use super::sim_plots::{self as plots, Kind};
-    put(
-        "position_error.svg",
-        plots::position_error(main, pure, turns)?.as_bytes(),
-    )?;
-    put(
-        "attitude_sigma.svg",
-        plots::sigma_history(main, turns, Kind::Attitude)?.as_bytes(),
-    )?;
-    put(
-        "drift_sigma.svg",
-        plots::sigma_history(main, turns, Kind::Drift)?.as_bytes(),
-    )?;
-    if let Some(mc) = &exp.monte_carlo {
-        put(
-            "nees.svg",
-            plots::nees(mc, turns, main.duration_s)?.as_bytes(),
-        )?;
-    }
-    Ok(())
-}
 
 fn print_paper_table(
     title: &str,

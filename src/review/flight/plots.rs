@@ -4,13 +4,18 @@
 //! the Monte Carlo NEES of each state group against its bounds. The position error and the NEES
 //! span decades, so their y axes are logarithmic; legends sit beside the plot area, never over
 //! a curve.
+//!
+//! They are drawn on the canvas the report's plots are drawn on ([`canvas`]: the SVG surface,
+//! its width, the shaded turns), with panels, log axes and legends of their own: a file here
+//! stands alone, where the report's page writes its legends in HTML.
 
 use crate::nav::params::si;
 use crate::nav::state::{EPS_ID, PHI_ID, StateVec};
+use crate::review::plot::canvas::{self, WIDTH as W, err};
 use crate::sim::flight::FlightResult;
 use crate::sim::monte_carlo::Accumulator;
 use crate::sim::report::{PAPER_RATES, PAPER_TABLE2, PAPER_TABLE3, chi2_quantile};
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -19,13 +24,8 @@ pub enum Kind {
     Drift,
 }
 
-const W: u32 = 1100;
 const LEGEND_W: u32 = 260;
 const TURN: RGBColor = RGBColor(255, 220, 150);
-
-fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
-    anyhow!("plot: {e}")
-}
 
 /// A named series: legend text, how it is drawn, its points.
 type Series = (String, Mark, Vec<(f64, f64)>);
@@ -92,26 +92,6 @@ fn log_range(values: impl Iterator<Item = f64>, floor: f64) -> std::ops::Range<f
     (lo.max(floor) * 0.7)..(hi * 1.5)
 }
 
-/// Shades the turns over a log-y chart.
-fn shade<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        '_,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, LogCoord<f64>>,
-    >,
-    turns: &[(f64, f64)],
-    y: &std::ops::Range<f64>,
-) -> Result<()> {
-    chart
-        .draw_series(
-            turns
-                .iter()
-                .map(|&(a, b)| Rectangle::new([(a, y.start), (b, y.end)], TURN.mix(0.5).filled())),
-        )
-        .map_err(err)?;
-    Ok(())
-}
-
 pub fn position_error(
     f: &FlightResult,
     pure: &[(f64, StateVec, f64)],
@@ -169,10 +149,7 @@ pub fn position_error(
         ),
     ];
     let y = log_range(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)), 1e-3);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (W, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
+    canvas::svg(600, |root| {
         let (plot, side) = root.split_horizontally(W - LEGEND_W);
         let mut chart = ChartBuilder::on(&plot)
             .caption(
@@ -191,7 +168,7 @@ pub fn position_error(
             .y_label_formatter(&|v| format!("{v}"))
             .draw()
             .map_err(err)?;
-        shade(&mut chart, turns, &y)?;
+        canvas::shade(&mut chart, turns, (y.start, y.end), TURN.mix(0.5).filled()).map_err(err)?;
         let mut legend = vec![("level turn".to_string(), Mark::Band(TURN))];
         for (name, mark, pts) in series {
             let pts: Vec<(f64, f64)> = pts.into_iter().filter(|p| p.1 > 0.0).collect();
@@ -208,10 +185,8 @@ pub fn position_error(
             }
             legend.push((name, mark));
         }
-        side_legend(&side, &legend)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        side_legend(&side, &legend)
+    })
 }
 
 pub fn sigma_history(f: &FlightResult, turns: &[(f64, f64)], kind: Kind) -> Result<String> {
@@ -234,10 +209,7 @@ pub fn sigma_history(f: &FlightResult, turns: &[(f64, f64)], kind: Kind) -> Resu
         ),
     };
     let colors = [RED, RGBColor(0, 150, 0), BLUE];
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (W, 900)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
+    canvas::svg(900, |root| {
         let root = root.titled(title, ("sans-serif", 18)).map_err(err)?;
         let (plots, side) = root.split_horizontally(W - LEGEND_W);
         let panels = plots.split_evenly((3, 1));
@@ -270,10 +242,7 @@ pub fn sigma_history(f: &FlightResult, turns: &[(f64, f64)], kind: Kind) -> Resu
                 .y_desc(format!("{} ({unit})", names[i]))
                 .draw()
                 .map_err(err)?;
-            chart
-                .draw_series(turns.iter().map(|&(a, b)| {
-                    Rectangle::new([(a, y.start), (b, y.end)], TURN.mix(0.5).filled())
-                }))
+            canvas::shade(&mut chart, turns, (y.start, y.end), TURN.mix(0.5).filled())
                 .map_err(err)?;
             chart
                 .draw_series(LineSeries::new(ours, colors[i].stroke_width(2)))
@@ -296,10 +265,8 @@ pub fn sigma_history(f: &FlightResult, turns: &[(f64, f64)], kind: Kind) -> Resu
             legend.push((format!("{n} ours"), Mark::Line(colors[i])));
             legend.push((format!("{n} paper"), Mark::Point(colors[i])));
         }
-        side_legend(&side, &legend)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        side_legend(&side, &legend)
+    })
 }
 
 /// The Monte Carlo NEES of every carried state and of each group, as NEES/dof over time, with
@@ -309,11 +276,7 @@ pub fn nees(mc: &Accumulator, turns: &[(f64, f64)], t_end: f64) -> Result<String
     let runs = mc.runs();
     let cols = 3;
     let rows = series.len().div_ceil(cols);
-    let mut svg = String::new();
-    {
-        let root =
-            SVGBackend::with_string(&mut svg, (W, 260 * rows as u32 + 40)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
+    canvas::svg(260 * rows as u32 + 40, |root| {
         let root = root
             .titled(
                 &format!(
@@ -341,7 +304,8 @@ pub fn nees(mc: &Accumulator, turns: &[(f64, f64)], t_end: f64) -> Result<String
                 .y_label_formatter(&|v| format!("{v:.2}"))
                 .draw()
                 .map_err(err)?;
-            shade(&mut chart, turns, &y)?;
+            canvas::shade(&mut chart, turns, (y.start, y.end), TURN.mix(0.5).filled())
+                .map_err(err)?;
             for b in [lo, hi] {
                 chart
                     .draw_series(DashedLineSeries::new(
@@ -359,7 +323,6 @@ pub fn nees(mc: &Accumulator, turns: &[(f64, f64)], t_end: f64) -> Result<String
                 ))
                 .map_err(err)?;
         }
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }

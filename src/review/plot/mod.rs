@@ -1,4 +1,5 @@
-//! One small plot description and its SVG (plotters' SVG backend), for the report's figures.
+//! One small plot description and its SVG (plotters' SVG backend, on the [`canvas`] the sim's
+//! figures share), for the report's figures.
 //!
 //! Every series is drawn inside the SVG as a polyline, polygon or circles; legends are written
 //! as HTML beside the plot (so no legend box hides a curve, and the SVG holds only data, grid
@@ -9,8 +10,10 @@ use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// Most points of a series drawn (beyond: min/max per bin).
-const MAX_POINTS: usize = 2000;
+pub mod canvas;
+mod reduce;
+
+use reduce::{reduce, reduce_band, thin};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mark {
@@ -181,7 +184,7 @@ pub struct Plot {
     pub height: u32,
 }
 
-pub const WIDTH: u32 = 1100;
+pub use canvas::WIDTH;
 
 impl Plot {
     pub fn new(id: &str, title: &str, x: &str, y: &str) -> Self {
@@ -271,11 +274,8 @@ impl Plot {
             let pad = (y1 - y0) * 0.05;
             (y0, y1) = (y0 - pad, y1 + pad);
         }
-        let mut svg = String::new();
-        {
-            let root = SVGBackend::with_string(&mut svg, (WIDTH, self.height)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| err(&e))?;
-            let mut chart = ChartBuilder::on(&root)
+        canvas::svg(self.height, |root| {
+            let mut chart = ChartBuilder::on(root)
                 .caption(&self.title, ("sans-serif", 17))
                 .margin(8)
                 .margin_right(20)
@@ -324,12 +324,11 @@ impl Plot {
                 )
                 .map_err(|e| err(&e))?;
             }
-            root.present().map_err(|e| err(&e))?;
-        }
-        Ok(svg)
+            Ok(())
+        })
     }
 
-    /// The item in plot coordinates (log y), reduced to at most [`MAX_POINTS`].
+    /// The item in plot coordinates (log y), reduced to at most [`reduce::MAX_POINTS`].
     fn prepared(&self, it: &Item) -> Item {
         let ty = |v: f64| self.ty(v);
         match it.clone() {
@@ -383,11 +382,7 @@ fn draw(
     let clamp = |y: f64| y.clamp(y0, y1);
     match it {
         Item::Spans { color, spans, .. } => {
-            chart.draw_series(
-                spans
-                    .iter()
-                    .map(|&(a, b)| Rectangle::new([(a, y0), (b, y1)], color.mix(0.35).filled())),
-            )?;
+            canvas::shade(chart, spans, (y0, y1), color.mix(0.35).filled())?;
         }
         Item::Band { color, pts, .. } => {
             if pts.len() >= 2 {
@@ -489,128 +484,9 @@ fn sig2(v: f64) -> f64 {
     (v / p).round() * p
 }
 
-/// The bin of `x` among `bins` over `[x0, x1]`.
-fn bin_of(x: f64, x0: f64, x1: f64, bins: usize) -> usize {
-    (((x - x0) / (x1 - x0) * bins as f64) as usize).min(bins - 1)
-}
-
-fn x_range<T>(pts: &[T], x: impl Fn(&T) -> f64) -> (f64, f64) {
-    pts.iter()
-        .map(&x)
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-}
-
-/// A line reduced to the min and max of each bin (in x order within the bin); NaN gaps kept.
-fn reduce(pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    if pts.len() <= MAX_POINTS {
-        return pts;
-    }
-    let bins = MAX_POINTS / 2;
-    let (x0, x1) = x_range(&pts, |p| p.0);
-    if x1 <= x0 {
-        return thin(pts);
-    }
-    let mut out = Vec::with_capacity(MAX_POINTS + 16);
-    // The open bin: its index, its lowest and highest point, and whether a gap fell in it.
-    type Bin = (usize, (f64, f64), (f64, f64), bool);
-    let mut cur: Option<Bin> = None;
-    let flush = |out: &mut Vec<(f64, f64)>, c: Option<Bin>| {
-        if let Some((_, lo, hi, gap)) = c {
-            let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
-            out.push(a);
-            if b != a {
-                out.push(b);
-            }
-            if gap {
-                out.push((b.0, f64::NAN));
-            }
-        }
-    };
-    for p in pts {
-        if !p.0.is_finite() {
-            continue;
-        }
-        let b = bin_of(p.0, x0, x1, bins);
-        if cur.is_some_and(|c| c.0 != b) {
-            flush(&mut out, cur.take());
-        }
-        if !p.1.is_finite() {
-            match cur.as_mut() {
-                Some(c) => c.3 = true,
-                // A gap that opens a bin breaks the line before the bin's points.
-                None => out.push((p.0, f64::NAN)),
-            }
-            continue;
-        }
-        match cur.as_mut() {
-            None => cur = Some((b, p, p, false)),
-            Some(c) => {
-                if p.1 < c.1.1 {
-                    c.1 = p;
-                }
-                if p.1 > c.2.1 {
-                    c.2 = p;
-                }
-            }
-        }
-    }
-    flush(&mut out, cur);
-    out
-}
-
-/// A band reduced to the lowest low and highest high of each bin.
-fn reduce_band(pts: Vec<(f64, f64, f64)>) -> Vec<(f64, f64, f64)> {
-    if pts.len() <= MAX_POINTS {
-        return pts;
-    }
-    let bins = MAX_POINTS / 2;
-    let (x0, x1) = x_range(&pts, |p| p.0);
-    if x1 <= x0 {
-        return thin(pts);
-    }
-    let mut out: Vec<(f64, f64, f64)> = Vec::with_capacity(bins);
-    let mut last_bin = usize::MAX;
-    for p in pts {
-        let b = bin_of(p.0, x0, x1, bins);
-        if b == last_bin
-            && let Some(o) = out.last_mut()
-        {
-            o.1 = o.1.min(p.1);
-            o.2 = o.2.max(p.2);
-        } else {
-            out.push(p);
-            last_bin = b;
-        }
-    }
-    out
-}
-
-/// Every k-th point, so at most [`MAX_POINTS`] are drawn (markers, steps).
-fn thin<T: Copy>(pts: Vec<T>) -> Vec<T> {
-    if pts.len() <= MAX_POINTS {
-        return pts;
-    }
-    let k = pts.len().div_ceil(MAX_POINTS);
-    pts.into_iter().step_by(k).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn reduction_keeps_spikes_and_gaps() {
-        let mut pts: Vec<(f64, f64)> = (0..100_000).map(|i| (i as f64, 0.0)).collect();
-        pts[54_321].1 = 7.0;
-        pts[70_000].1 = f64::NAN;
-        let r = reduce(pts);
-        assert!(r.len() <= MAX_POINTS + 16, "{}", r.len());
-        assert!(r.iter().any(|p| p.1 == 7.0));
-        assert!(r.iter().any(|p| p.1.is_nan()));
-    }
 
     #[test]
     fn an_svg_has_its_series_and_no_data_says_so() {
