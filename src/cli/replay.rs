@@ -5,8 +5,9 @@
 //! of the log is where the daemon stopped (its timers run up to it, then the final status).
 //! The frames the engine would have sent go to `DIR/sent.log` (stamped with the receive time
 //! of what caused them), its state history to `DIR/states.csv`, its final status to
-//! `DIR/status.json`. Deterministic: the same log gives bit-identical output. The loop is
-//! [`crate::review::replay::replay`], which `adins report` drives too.
+//! `DIR/status.json` ([`crate::review::replay_files`]). Deterministic: the same log gives
+//! bit-identical output. The loop is [`crate::review::replay::replay`], which `adins report`
+//! drives too.
 //!
 //! Exit status 3 (the outputs are written all the same) when the log held no decodable frame,
 //! or when the engine never navigated (no INS cycle accepted, or never aligned) unless
@@ -14,16 +15,10 @@
 
 use super::exit;
 use super::files;
-use crate::can::candump::{LogRecord, LogWriter, ReadError, Timestamp};
-use crate::can::frame::Frame;
 use crate::config::search::FileArg;
-use crate::engine::{Engine, RxTime};
-use crate::review::flight::engine_states::EngineStates;
-use crate::review::flight::states::smoothed_csv;
-use crate::review::replay::Observer;
-use anyhow::{Context, Result, bail};
-use std::io::BufWriter;
-use std::path::{Path, PathBuf};
+use crate::review;
+use anyhow::{Result, bail};
+use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
@@ -52,35 +47,6 @@ pub struct ReplayArgs {
 
 pub use crate::review::replay::ReplayCounts;
 
-/// What `adins replay` keeps: the frames the engine sent, and its states every interval.
-struct Keep<'a> {
-    log: &'a Path,
-    tx_iface: String,
-    sent: LogWriter<BufWriter<std::fs::File>>,
-    states: EngineStates,
-    smoother_interval: Option<f64>,
-}
-
-impl Observer for Keep<'_> {
-    fn start(&mut self, engine: &mut Engine) {
-        if let Some(iv) = self.smoother_interval {
-            engine.navigator_mut().record_for_smoothing(iv);
-        }
-    }
-    fn malformed(&mut self, _line: u64, e: &ReadError) -> Result<()> {
-        eprintln!("{}: {e}", self.log.display());
-        Ok(())
-    }
-    fn sent(&mut self, t: RxTime, f: &Frame) -> Result<()> {
-        let rec = LogRecord::new(Timestamp::from_secs_f64(t.secs()), &self.tx_iface, *f)?;
-        self.sent.write(&rec)?;
-        Ok(())
-    }
-    fn step(&mut self, _rec: &LogRecord, _fed: bool, engine: &Engine) -> Result<()> {
-        self.states.row(engine)
-    }
-}
-
 pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
     if !(args.record_interval > 0.0 && args.record_interval.is_finite()) {
         bail!("--record-interval must be a positive number of seconds");
@@ -92,45 +58,20 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
     }
     let cfg = files::gateway(&args.config)?;
     let input = files::open_log(&args.log)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let tmp = |n: &str| args.out.join(format!(".{n}.tmp"));
-    let mut keep = Keep {
-        log: &args.log,
-        tx_iface: cfg.file.bus.tx.clone(),
-        sent: LogWriter::new(BufWriter::new(std::fs::File::create(tmp("sent.log"))?)),
-        states: EngineStates::create(&tmp("states.csv"), args.record_interval)?,
-        smoother_interval: (args.smoother_interval > 0.0).then_some(args.smoother_interval),
-    };
-    let (mut n, outcome, engine) = crate::review::replay::replay(cfg, input, &mut keep)
-        .with_context(|| format!("reading {}", args.log.display()))?;
-    n.sessions = keep.states.sessions;
-    keep.sent.flush()?;
-    keep.states.finish()?;
-    let status = serde_json::json!({ "replay": &n, "engine": engine.status() });
-    std::fs::write(tmp("status.json"), serde_json::to_string_pretty(&status)?)?;
-    let mut names = vec!["sent.log", "states.csv", "status.json"];
-    if keep.smoother_interval.is_some() {
-        match engine.navigator().smoothed() {
-            Some(epochs) if !epochs.is_empty() => {
-                let csv = smoothed_csv(epochs.iter().map(|e| (e, None)))?;
-                std::fs::write(tmp("smoothed.csv"), csv)?;
-                names.push("smoothed.csv");
-            }
-            // A restart starts a new navigator: its history is gone.
-            _ => eprintln!(
-                "replay: no smoothing: {}",
-                if n.sessions > 1 {
-                    "the engine restarted during the log (the smoother covers one session)"
-                } else {
-                    "no epoch was recorded (the engine never navigated)"
-                }
-            ),
-        }
+    let log = args.log.display().to_string();
+    let replayed = review::replay_files::write(
+        cfg,
+        input,
+        &log,
+        &args.out,
+        args.record_interval,
+        (args.smoother_interval > 0.0).then_some(args.smoother_interval),
+        &mut |e| eprintln!("{log}: {e}"),
+    )?;
+    if let Some(why) = replayed.no_smoothing {
+        eprintln!("replay: no smoothing: {why}");
     }
-    for name in names {
-        std::fs::rename(tmp(name), args.out.join(name))?;
-    }
+    let (n, outcome) = (replayed.counts, replayed.outcome);
     eprintln!(
         "replay: {} lines, {} frames ({} fed, {} sent by the gateway skipped), {} malformed lines; {} frames sent; wrote {}",
         n.lines,

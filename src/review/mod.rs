@@ -2,7 +2,7 @@
 //! `adins` verbs in [`crate::cli`] parse, locate files, call this and print).
 //!
 //! - [`replay`]: a candump log through the engine, driven as the daemon drives it (the loop
-//!   behind `adins replay` and `adins report`).
+//!   behind `adins replay` and `adins report`); [`replay_files`]: what `adins replay` writes.
 //! - [`cycles`]: a log's frames assembled into source cycles as the engine assembles them, one
 //!   row per cycle in SI (`adins decode --wide`, the report's source CSV files).
 //! - [`format`]: numbers, times and hex appended to an output buffer, fast (decode and CSVs).
@@ -18,4 +18,5 @@ pub mod flight;
 pub mod format;
 pub mod plot;
 pub mod replay;
+pub mod replay_files;
 pub mod session;
