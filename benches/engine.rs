@@ -66,7 +66,7 @@ fn main() {
     let mut engine = Engine::new(cfg.clone()).unwrap();
     let mut rec: Vec<(f64, Frame)> = Vec::with_capacity(5_000_000);
     let mut gw = 0u64;
-    closed_loop::fly(
+    closed_loop::fly_through(
         &mut engine,
         &mut rig,
         10.0,

@@ -1,10 +1,9 @@
 //! The loop closed through encoded frames, in process: rig devices → DBC frames → engine →
 //! reset frames → rig INS.
 
-use adins::engine::Engine;
 use adins::engine::config::GatewayConfig;
 use adins::rig::closed_loop::{self, Sender};
-use adins::rig::{Rig, RigOptions};
+use adins::sim::flight::FlightConfig;
 use adins::sim::scenario_file;
 use std::path::Path;
 
@@ -16,13 +15,12 @@ fn root() -> &'static Path {
 fn short_flight_closes_the_loop_through_frames() {
     let cfg = GatewayConfig::load(&root().join("config/gateway.toml")).unwrap();
     let sc = scenario_file::load(&root().join("config/scenarios/short.toml")).unwrap();
-    let mut rig = Rig::new(&cfg, &sc, RigOptions::default());
-    let mut engine = Engine::new(cfg).unwrap();
     let (mut rig_frames, mut gw_frames) = (0u64, 0u64);
-    let r = closed_loop::fly(
-        &mut engine,
-        &mut rig,
-        1.0,
+    let framed = closed_loop::fly(
+        &cfg,
+        &sc,
+        &FlightConfig::default(),
+        1,
         &mut |_, s, _| {
             if s == Sender::Rig {
                 rig_frames += 1
@@ -31,10 +29,10 @@ fn short_flight_closes_the_loop_through_frames() {
             }
         },
         &mut |_| {},
-    );
-    let c = engine.counters();
-    let st = engine.status();
-    let rs = rig.summary();
+    )
+    .unwrap();
+    let (r, st, rs) = (framed.flight, framed.engine, framed.rig);
+    let c = st.counters;
     eprintln!(
         "{c:#?}\n{:#?}\nphase {:?} updates {} rej {}",
         st.resets, st.phase, st.updates, st.rejected_innovations
@@ -142,24 +140,14 @@ fn replay_of_a_sim_log_reproduces_the_gateway_frames() {
 /// the INS.
 #[test]
 fn fighter_through_frames_meets_the_paper_bands() {
-    use adins::sim::{experiment, flight::FlightConfig, report};
+    use adins::sim::{experiment, report};
     let cfg = GatewayConfig::load(&root().join("config/gateway.toml")).unwrap();
     let sc = scenario_file::load(&root().join("config/scenarios/fighter.toml")).unwrap();
     let fc = FlightConfig::default();
     let flyer = |seed: u64, _main: bool, p: &mut dyn FnMut(f64)| {
-        closed_loop::fly_seed(
-            &cfg,
-            &sc,
-            RigOptions {
-                seed,
-                ..RigOptions::default()
-            },
-            1.0,
-            &mut |_, _, _| {},
-            p,
-        )
-        .unwrap()
-        .flight
+        closed_loop::fly(&cfg, &sc, &fc, seed, &mut |_, _, _| {}, p)
+            .unwrap()
+            .flight
     };
     let exp = experiment::run_with(&sc, &cfg.sources, &fc, 1, 0, &|_| {}, &flyer);
     let meta = report::Meta {

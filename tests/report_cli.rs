@@ -89,7 +89,7 @@ fn fixture() -> &'static Fixture {
             std::fs::File::create(&mine).unwrap(),
         ));
         let (rig_if, gw_if) = (gw.file.bus.ins.clone(), gw.file.bus.tx.clone());
-        closed_loop::fly(
+        closed_loop::fly_through(
             &mut engine,
             &mut rig,
             1.0,

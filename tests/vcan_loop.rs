@@ -6,8 +6,8 @@ mod common;
 
 use adins::can::candump::LogReader;
 use adins::engine::config::GatewayConfig;
-use adins::rig::RigOptions;
 use adins::rig::closed_loop;
+use adins::sim::flight::FlightConfig;
 use adins::sim::scenario_file;
 use common::daemon::*;
 use common::vcan::*;
@@ -148,11 +148,11 @@ fn count_ids(lines: &[String], lo: u32, hi: u32) -> usize {
 fn integrated_bound_m() -> f64 {
     let cfg = GatewayConfig::load(&repo("config/gateway.toml")).unwrap();
     let sc = scenario_file::load(&scenario()).unwrap();
-    let r = closed_loop::fly_seed(
+    let r = closed_loop::fly(
         &cfg,
         &sc,
-        RigOptions::default(),
-        1.0,
+        &FlightConfig::default(),
+        1,
         &mut |_, _, _| {},
         &mut |_| {},
     )

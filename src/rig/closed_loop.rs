@@ -7,11 +7,13 @@
 //! the same times), its timers are handled as the clock passes them, and the flight ends with
 //! its final status.
 
-use super::Rig;
+use super::{Rig, RigOptions};
 use crate::can::candump::Timestamp;
 use crate::can::frame::Frame;
+use crate::engine::config::GatewayConfig;
 use crate::engine::{Engine, RxTime};
-use crate::sim::flight::{FlightResult, Recorder};
+use crate::sim::flight::{FlightConfig, FlightResult, Recorder};
+use crate::sim::scenario::Scenario;
 
 /// Who put a frame on the bus.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,9 +22,50 @@ pub enum Sender {
     Gateway,
 }
 
+/// What one framed flight leaves besides its records.
+pub struct Framed {
+    pub flight: FlightResult,
+    pub rig: super::RigSummary,
+    pub engine: crate::engine::Status,
+}
+
+/// One framed flight, the one `adins sim` flies and the tests fly: the rig and a fresh engine
+/// for `seed`, the rig's devices as `cfg` sets them (wind model, ADC and flux-valve rates, the
+/// INS azimuth σ before alignment), the engine's navigator recording for the smoother if `cfg`
+/// asks for it, and the loop closed through frames ([`fly_through`]), a record every
+/// `cfg.record_interval_s`. `tap` sees every frame with its time; `progress` the fraction done.
+pub fn fly(
+    gw: &GatewayConfig,
+    scenario: &Scenario,
+    cfg: &FlightConfig,
+    seed: u64,
+    tap: &mut dyn FnMut(f64, Sender, &Frame),
+    progress: &mut dyn FnMut(f64),
+) -> Result<Framed, String> {
+    let opts = RigOptions {
+        seed,
+        wind_model: cfg.nav.wind_model,
+        adc_rate_hz: cfg.adc_rate_hz,
+        flux_valve_rate_hz: cfg.flux_valve_rate_hz,
+        initial_azimuth_sigma_deg: cfg.initial_azimuth_sigma_deg,
+        ..RigOptions::default()
+    };
+    let mut rig = Rig::new(gw, scenario, opts);
+    let mut engine = Engine::new(gw.clone()).map_err(|e| e.to_string())?;
+    if let Some(iv) = cfg.smoother_interval_s {
+        engine.navigator_mut().record_for_smoothing(iv);
+    }
+    let flight = fly_through(&mut engine, &mut rig, cfg.record_interval_s, tap, progress);
+    Ok(Framed {
+        flight,
+        rig: rig.summary(),
+        engine: engine.status(),
+    })
+}
+
 /// Flies the rig's scenario through the engine. `tap` sees every frame with its time;
 /// `progress` the fraction done.
-pub fn fly(
+pub fn fly_through(
     engine: &mut Engine,
     rig: &mut Rig,
     record_interval_s: f64,
@@ -63,30 +106,4 @@ pub fn fly(
     deliver(engine, rig, tap);
     progress(1.0);
     recorder.finish(rig.world(), engine.navigator(), duration)
-}
-
-/// What one framed flight leaves besides its records.
-pub struct Framed {
-    pub flight: FlightResult,
-    pub rig: super::RigSummary,
-    pub engine: crate::engine::Status,
-}
-
-/// Builds the engine and the rig for `seed` and flies the scenario through them.
-pub fn fly_seed(
-    gw: &crate::engine::config::GatewayConfig,
-    scenario: &crate::sim::scenario::Scenario,
-    opts: super::RigOptions,
-    record_interval_s: f64,
-    tap: &mut dyn FnMut(f64, Sender, &Frame),
-    progress: &mut dyn FnMut(f64),
-) -> Result<Framed, String> {
-    let mut rig = Rig::new(gw, scenario, opts);
-    let mut engine = Engine::new(gw.clone()).map_err(|e| e.to_string())?;
-    let flight = fly(&mut engine, &mut rig, record_interval_s, tap, progress);
-    Ok(Framed {
-        flight,
-        rig: rig.summary(),
-        engine: engine.status(),
-    })
 }

@@ -13,9 +13,8 @@ use crate::nav::navigator::{ErrorModel, Mode, NavigatorConfig};
 use crate::nav::params::{ErrorSources, WindModelId};
 use crate::review::flight::bus_log::BusLog;
 use crate::rig::closed_loop::{self, Sender};
-use crate::rig::{Rig, RigOptions};
 use crate::sim::experiment::{self, Progress};
-use crate::sim::flight::{FlightConfig, FlightResult};
+use crate::sim::flight::FlightConfig;
 use crate::sim::scenario::Scenario;
 use crate::sim::scenario_file;
 use anyhow::{Result, bail};
@@ -239,7 +238,7 @@ pub fn run(args: SimArgs) -> Result<()> {
                     l.write(t, who, f);
                 }
             };
-            fly_framed(
+            closed_loop::fly(
                 &gw,
                 &scenario,
                 if main { cfg } else { &mc_cfg },
@@ -249,6 +248,7 @@ pub fn run(args: SimArgs) -> Result<()> {
             )
             // Checked above: the engine takes this configuration.
             .unwrap_or_else(|e| panic!("framed flight: {e}"))
+            .flight
         };
         let exp = experiment::run_with(
             &scenario,
@@ -307,38 +307,6 @@ pub fn run(args: SimArgs) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// One framed flight: the rig and a fresh engine for `seed`, the loop closed through frames,
-/// the engine's navigator recording for the smoother if `cfg` asks for it.
-pub fn fly_framed(
-    gw: &GatewayConfig,
-    scenario: &Scenario,
-    cfg: &FlightConfig,
-    seed: u64,
-    tap: &mut dyn FnMut(f64, Sender, &crate::can::frame::Frame),
-    progress: &mut dyn FnMut(f64),
-) -> Result<FlightResult, String> {
-    let opts = RigOptions {
-        seed,
-        wind_model: cfg.nav.wind_model,
-        adc_rate_hz: cfg.adc_rate_hz,
-        flux_valve_rate_hz: cfg.flux_valve_rate_hz,
-        initial_azimuth_sigma_deg: cfg.initial_azimuth_sigma_deg,
-        ..RigOptions::default()
-    };
-    let mut rig = Rig::new(gw, scenario, opts);
-    let mut engine = Engine::new(gw.clone()).map_err(|e| e.to_string())?;
-    if let Some(iv) = cfg.smoother_interval_s {
-        engine.navigator_mut().record_for_smoothing(iv);
-    }
-    Ok(closed_loop::fly(
-        &mut engine,
-        &mut rig,
-        cfg.record_interval_s,
-        tap,
-        progress,
-    ))
 }
 
 /// Progress on stderr: a bar on a terminal; elsewhere (CI logs) a line every few seconds with
