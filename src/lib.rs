@@ -5,7 +5,7 @@
 //!
 //! The folders follow the data path:
 //!
-//! - [`can`]: CAN frames, error frames and candump `-L` logs: data only, no OS I/O.
+//! - [`can`]: CAN frames and candump `-L` logs (and, at the edge, SocketCAN transports).
 //! - [`codec`]: ARINC 429 words, the DBC-driven frame codec and the units it knows.
 //! - [`wire`]: the wire as configuration — every field the gateway reads or sends, its physical
 //!   quantity, compiled against the DBC signals a gateway configuration maps it to; the writers
@@ -21,22 +21,17 @@
 //! - [`driver`]: the engine and the rig on real buses — the gateway daemon and the rig's
 //!   real-time loop, SocketCAN sockets, links and their outages, record file, status JSON,
 //!   control, systemd notify.
-//! - [`replay`]: a candump log through the engine, driven as the daemon drives it (the loop
-//!   behind `adins replay` and `adins report`).
-//! - [`cli`]: the `adins` subcommands, thin shells over the library.
+//! - [`review`]: what a run leaves behind, as library code (no arguments, no exit codes): a
+//!   candump log replayed through the engine (the loop behind `adins replay` and `adins
+//!   report`), a session's report, the sim's files and plots, with one state-table writer and
+//!   one plot canvas.
+//! - [`cli`]: the `adins` subcommands, thin shells over the library: arguments, file lookup,
+//!   printing and exit codes.
 //! - [`config`]: reading configuration files (gateway, error sources, scenarios, DBC) one way:
 //!   serde derives, then the owner's validation, every error with file, key path and line;
 //!   found through one search path that ends with the defaults built into the binary.
 //!
-//! No module imports one above it in the order `can`, `codec`, `config`, `wire`, `nav`, `sim`,
-//! `engine`, `rig`, `replay`, `driver`, `cli`; `nav` imports only `config`, `sim` only `config`
-//! and `nav`, and neither names tokio or socketcan. `tests/layering.rs` holds this, and that no
-//! files import each other round a circle.
-//!
-//! Outside `src/`: `dbc/` the frame catalog, `config/` the gateway configurations, error sources
-//! and scenarios (both built into the binary by `build.rs`), `packaging/` the systemd unit,
-//! logrotate snippet and Grafana dashboard, `vcan-scripts/` the vcan setup, the prerequisite
-//! check and the QEMU runner; `tests/`, `benches/`, and `docs/` (the README says where to start).
+//! `nav` and `sim` import nothing from `can`, `codec` or tokio.
 
 pub mod can;
 pub mod cli;
@@ -45,7 +40,7 @@ pub mod config;
 pub mod driver;
 pub mod engine;
 pub mod nav;
-pub mod replay;
+pub mod review;
 pub mod rig;
 pub mod sim;
 pub mod wire;

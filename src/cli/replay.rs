@@ -5,8 +5,9 @@
 //! of the log is where the daemon stopped (its timers run up to it, then the final status).
 //! The frames the engine would have sent go to `DIR/sent.log` (stamped with the receive time
 //! of what caused them), its state history to `DIR/states.csv`, its final status to
-//! `DIR/status.json`. Deterministic: the same log gives bit-identical output. The loop is
-//! [`crate::replay::replay`], which `adins report` drives too.
+//! `DIR/status.json` ([`crate::review::replay_files`]). Deterministic: the same log gives
+//! bit-identical output. The loop is [`crate::review::replay::replay`], which `adins report`
+//! drives too.
 //!
 //! Exit status 3 (the outputs are written all the same) when the log held no decodable frame,
 //! or when the engine never navigated (no INS cycle accepted, or never aligned) unless
@@ -14,17 +15,10 @@
 
 use super::exit;
 use super::files;
-use crate::can::candump::{LogRecord, LogWriter, ReadError, Timestamp};
-use crate::can::frame::Frame;
 use crate::config::search::FileArg;
-use crate::engine::{Engine, RxTime};
-use crate::nav::navigator::Aid;
-use crate::nav::state::{N, NAMES, UNITS};
-use crate::replay::Observer;
-use crate::wire::Sensor;
-use anyhow::{Context, Result, bail};
-use std::io::{BufReader, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use crate::review;
+use anyhow::{Result, bail};
+use std::path::PathBuf;
 
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
@@ -51,46 +45,7 @@ pub struct ReplayArgs {
     pub smoother_interval: f64,
 }
 
-pub use crate::replay::ReplayCounts;
-
-/// What `adins replay` keeps: the frames the engine sent, and its states every interval.
-struct Keep<'a> {
-    log: &'a Path,
-    tx_iface: String,
-    sent: LogWriter<BufWriter<std::fs::File>>,
-    states: StatesCsv,
-    smoother_interval: Option<f64>,
-}
-
-impl Observer for Keep<'_> {
-    fn start(&mut self, engine: &mut Engine) {
-        if let Some(iv) = self.smoother_interval {
-            engine.navigator_mut().record_for_smoothing(iv);
-        }
-    }
-    fn malformed(&mut self, _line: u64, e: &ReadError) -> Result<()> {
-        eprintln!("{}: {e}", self.log.display());
-        Ok(())
-    }
-    fn sent(&mut self, t: RxTime, f: &Frame) -> Result<()> {
-        let rec = LogRecord::new(Timestamp::from_secs_f64(t.secs()), &self.tx_iface, *f)?;
-        self.sent.write(&rec)?;
-        Ok(())
-    }
-    fn step(&mut self, _rec: &LogRecord, _fed: bool, engine: &Engine) -> Result<()> {
-        self.states.row(engine)
-    }
-}
-
-/// The log to read: a file, or stdin for `-`.
-pub fn open_log(path: &Path) -> Result<Box<dyn std::io::BufRead>> {
-    Ok(if path.as_os_str() == "-" {
-        Box::new(std::io::stdin().lock())
-    } else {
-        let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-        Box::new(BufReader::with_capacity(1 << 20, f))
-    })
-}
+pub use crate::review::replay::ReplayCounts;
 
 pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
     if !(args.record_interval > 0.0 && args.record_interval.is_finite()) {
@@ -102,46 +57,21 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
         ));
     }
     let cfg = files::gateway(&args.config)?;
-    let input = open_log(&args.log)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    let tmp = |n: &str| args.out.join(format!(".{n}.tmp"));
-    let mut keep = Keep {
-        log: &args.log,
-        tx_iface: cfg.file.bus.tx.clone(),
-        sent: LogWriter::new(BufWriter::new(std::fs::File::create(tmp("sent.log"))?)),
-        states: StatesCsv::create(&tmp("states.csv"), args.record_interval)?,
-        smoother_interval: (args.smoother_interval > 0.0).then_some(args.smoother_interval),
-    };
-    let (mut n, outcome, engine) = crate::replay::replay(cfg, input, &mut keep)
-        .with_context(|| format!("reading {}", args.log.display()))?;
-    n.sessions = keep.states.sessions;
-    keep.sent.flush()?;
-    keep.states.finish()?;
-    let status = serde_json::json!({ "replay": &n, "engine": engine.status() });
-    std::fs::write(tmp("status.json"), serde_json::to_string_pretty(&status)?)?;
-    let mut names = vec!["sent.log", "states.csv", "status.json"];
-    if keep.smoother_interval.is_some() {
-        match engine.navigator().smoothed() {
-            Some(epochs) if !epochs.is_empty() => {
-                let csv = super::sim_csv::smoothed_csv(epochs.iter().map(|e| (e, None)))?;
-                std::fs::write(tmp("smoothed.csv"), csv)?;
-                names.push("smoothed.csv");
-            }
-            // A restart starts a new navigator: its history is gone.
-            _ => eprintln!(
-                "replay: no smoothing: {}",
-                if n.sessions > 1 {
-                    "the engine restarted during the log (the smoother covers one session)"
-                } else {
-                    "no epoch was recorded (the engine never navigated)"
-                }
-            ),
-        }
+    let input = files::open_log(&args.log)?;
+    let log = args.log.display().to_string();
+    let replayed = review::replay_files::write(
+        cfg,
+        input,
+        &log,
+        &args.out,
+        args.record_interval,
+        (args.smoother_interval > 0.0).then_some(args.smoother_interval),
+        &mut |e| eprintln!("{log}: {e}"),
+    )?;
+    if let Some(why) = replayed.no_smoothing {
+        eprintln!("replay: no smoothing: {why}");
     }
-    for name in names {
-        std::fs::rename(tmp(name), args.out.join(name))?;
-    }
+    let (n, outcome) = (replayed.counts, replayed.outcome);
     eprintln!(
         "replay: {} lines, {} frames ({} fed, {} sent by the gateway skipped), {} malformed lines; {} frames sent; wrote {}",
         n.lines,
@@ -162,105 +92,4 @@ pub fn run(args: ReplayArgs) -> Result<std::process::ExitCode> {
         )));
     }
     Ok(std::process::ExitCode::SUCCESS)
-}
-
-/// `states.csv`: estimate, 1σ and the last fusion of every measurement, every `interval` s of
-/// source time, through every engine session of the log (a restart starts the rows over on its
-/// own time base).
-struct StatesCsv {
-    w: csv::Writer<BufWriter<std::fs::File>>,
-    interval: f64,
-    next_row: f64,
-    /// Restart count the rows were scheduled for.
-    restarts: u64,
-    sessions: u64,
-}
-
-impl StatesCsv {
-    fn create(path: &std::path::Path, interval: f64) -> Result<Self> {
-        let f = std::fs::File::create(path).with_context(|| format!("{}", path.display()))?;
-        let mut w = csv::Writer::from_writer(BufWriter::new(f));
-        let mut h = vec!["t_s".to_string(), "session".to_string()];
-        for kind in ["est", "sigma"] {
-            for i in 0..N {
-                h.push(format!(
-                    "{kind}_{}_{}",
-                    NAMES[i],
-                    UNITS[i].replace('/', "per")
-                ));
-            }
-        }
-        for a in Aid::ALL {
-            for col in [
-                "innovation",
-                "innovation_variance",
-                "test_ratio",
-                "rejected",
-            ] {
-                h.push(format!("{}_{col}", a.name()));
-            }
-        }
-        h.push("phase".into());
-        w.write_record(&h)?;
-        Ok(Self {
-            w,
-            interval,
-            next_row: f64::NEG_INFINITY,
-            restarts: 0,
-            sessions: 0,
-        })
-    }
-
-    fn row(&mut self, e: &Engine) -> Result<()> {
-        let c = e.counters();
-        if c.samples[Sensor::Ins] == 0 {
-            return Ok(());
-        }
-        if c.restarts != self.restarts {
-            self.restarts = c.restarts;
-            self.next_row = f64::NEG_INFINITY;
-        }
-        let now = e.now().secs();
-        if now < self.next_row {
-            return Ok(());
-        }
-        if !self.next_row.is_finite() {
-            self.sessions += 1;
-        }
-        self.next_row = if self.next_row.is_finite() {
-            self.next_row + self.interval
-        } else {
-            now + self.interval
-        };
-        let nav = e.navigator();
-        let mut rec: Vec<String> = Vec::with_capacity(4 * N);
-        rec.push(format!("{now:.6}"));
-        rec.push(self.sessions.to_string());
-        rec.extend(nav.estimate().iter().map(|v| format!("{v:e}")));
-        rec.extend(
-            nav.covariance()
-                .diagonal()
-                .iter()
-                .map(|v| format!("{:e}", v.sqrt())),
-        );
-        for a in Aid::ALL {
-            let s = nav.status(a);
-            rec.push(format!("{:e}", s.innovation));
-            rec.push(format!("{:e}", s.innovation_variance));
-            rec.push(format!("{:e}", s.test_ratio));
-            rec.push(u8::from(s.rejected).to_string());
-        }
-        rec.push(e.phase().name().to_string());
-        self.w.write_record(&rec)?;
-        Ok(())
-    }
-
-    fn finish(self) -> Result<()> {
-        let mut inner = self
-            .w
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("states.csv: {e}"))?;
-        inner.flush()?;
-        Ok(())
-    }
 }
