@@ -79,6 +79,8 @@ pub struct Engine {
     fv: FluxValveSource,
     /// Whether each sensor is alive (the INS's is its source's own, [`InsSource::ok`]).
     ok: PerSensor<bool>,
+    /// Source time of each sensor's last accepted sample.
+    last_t: PerSensor<Option<SourceTime>>,
     align: CoarseAlignment,
     phase: Phase,
     resets: ResetTracker,
@@ -146,6 +148,7 @@ impl Engine {
             adc: AirDataSource::new(cfg.compiled[Sensor::Adc].fields.mapped_bits()),
             fv: FluxValveSource::default(),
             ok: PerSensor::default(),
+            last_t: PerSensor::default(),
             align: CoarseAlignment::default(),
             phase: Phase::Init,
             resets: ResetTracker::new(),
@@ -222,17 +225,8 @@ impl Engine {
         ok[Sensor::Ins] = self.ins.ok;
         Health {
             ok,
-            last_t: PerSensor::from_fn(|s| self.last_sample_t(s).map(SourceTime::secs)),
+            last_t: self.last_t.map(|_, t| t.map(SourceTime::secs)),
             last_ins_rx: self.ins.last_rx.map(RxTime::secs),
-        }
-    }
-
-    /// The source time of sensor `s`'s last accepted sample.
-    fn last_sample_t(&self, s: Sensor) -> Option<SourceTime> {
-        match s {
-            Sensor::Ins => self.ins.last_t,
-            Sensor::Adc => self.adc.clock.last,
-            Sensor::FluxValve => self.fv.clock.last,
         }
     }
 
@@ -450,8 +444,9 @@ impl Engine {
     }
 
     /// Sensor `s`'s sample was taken: counted, and told to the driver.
-    fn accepted(&mut self, s: Sensor) {
+    fn accepted(&mut self, s: Sensor, t: SourceTime) {
         self.counters.samples[s] += 1;
+        self.last_t[s] = Some(t);
         self.events.push(Event::Sample {
             sensor: s,
             rx: self.rx_now,
@@ -510,7 +505,7 @@ impl Engine {
             navigator::apply_reset_to_sample(&mut s, &f.reset);
         }
         self.nav.on_ins(s);
-        self.accepted(Sensor::Ins);
+        self.accepted(Sensor::Ins, t);
         self.update_health(t);
         self.command(t);
         self.emit_outputs(t);
@@ -521,7 +516,7 @@ impl Engine {
         // age of their last sample at this cycle.
         for s in Sensor::ALL.into_iter().filter(|&s| s != Sensor::Ins) {
             let timeout = self.cfg.compiled[s].timeout_s;
-            self.ok[s] = self.last_sample_t(s).is_some_and(|l| t - l <= timeout);
+            self.ok[s] = self.last_t[s].is_some_and(|l| t - l <= timeout);
         }
         let p = self.nav.covariance();
         let tilt = p[(PHI_ID, PHI_ID)].max(p[(PHI_ID + 1, PHI_ID + 1)]).sqrt();
@@ -542,7 +537,7 @@ impl Engine {
     fn on_adc(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
         match self.adc.sample(t, v, unusable, self.ins.alive_t()) {
             Ok(a) => {
-                self.accepted(Sensor::Adc);
+                self.accepted(Sensor::Adc, t);
                 self.nav.on_air_data(a);
             }
             Err(r) => self.reject(Sensor::Adc, r),
@@ -564,6 +559,7 @@ impl Engine {
         self.adc = AirDataSource::new(self.cfg.compiled[Sensor::Adc].fields.mapped_bits());
         self.fv = FluxValveSource::default();
         self.ok = PerSensor::default();
+        self.last_t = PerSensor::default();
     }
 
     fn on_flux_valve(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
@@ -571,7 +567,7 @@ impl Engine {
             Ok(f) => f,
             Err(r) => return self.reject(Sensor::FluxValve, r),
         };
-        self.accepted(Sensor::FluxValve);
+        self.accepted(Sensor::FluxValve, t);
         if self.aligned() {
             self.nav.on_flux_valve(f);
         } else {
@@ -675,24 +671,19 @@ impl Engine {
         }
     }
 
-    /// The frames of output `o`, now.
+    /// The frames of output `o`, now. The status is the engine's own (its heartbeat counts,
+    /// and the receive-clock timers send it too); every other output is its writer's.
     fn emit(&mut self, o: Output) {
-        let (c, t) = (&self.cfg.catalog, self.rx_now);
-        let w = &mut self.writers;
-        match o {
-            Output::Nav => {
-                if let Some(s) = self.nav.last_ins() {
-                    w.nav(c, &self.nav.corrected(s), t, &mut self.outbox);
-                }
-            }
-            Output::Wind => w.wind(c, self.nav.estimate(), t, &mut self.outbox),
-            Output::Sigma => {
-                let lat = self.nav.last_ins().map_or(0.0, |s| s.lat);
-                let h = self.nav.last_ins().map_or(0.0, |s| s.h);
-                w.sigma(c, self.nav.covariance(), lat, h, t, &mut self.outbox);
-            }
-            Output::Status => self.emit_status(),
+        if o == Output::Status {
+            return self.emit_status();
         }
+        self.writers.output(
+            o,
+            &self.cfg.catalog,
+            &self.nav,
+            self.rx_now,
+            &mut self.outbox,
+        );
     }
 
     fn emit_status(&mut self) {

@@ -9,9 +9,10 @@ use super::time::RxTime;
 use crate::can::frame::Frame;
 use crate::codec::catalog::{Catalog, MsgIndex};
 use crate::nav::feedback::Reset;
+use crate::nav::navigator::Navigator;
 use crate::nav::sensors::{InsSample, wrap_pi};
 use crate::nav::state::*;
-use crate::wire::fields::{self, nav, reset, sigma, status, wind};
+use crate::wire::output::{self as fields, nav, reset, sigma, status, wind};
 use crate::wire::{Command, GroupWriter, Output, PerSensor};
 use std::collections::VecDeque;
 
@@ -108,8 +109,27 @@ impl Writers {
         }
     }
 
-    fn output(&mut self, o: Output) -> &mut GroupWriter {
+    fn writer(&mut self, o: Output) -> &mut GroupWriter {
         &mut self.outputs[o.index()]
+    }
+
+    /// The frames of output `o` from the navigator's state now (the status output is written
+    /// by [`Self::status`], with the engine's own values).
+    pub fn output(&mut self, o: Output, c: &Catalog, nav: &Navigator, t: RxTime, out: &mut Outbox) {
+        match o {
+            Output::Nav => {
+                if let Some(s) = nav.last_ins() {
+                    self.nav(c, &nav.corrected(s), t, out);
+                }
+            }
+            Output::Wind => self.wind(c, nav.estimate(), t, out),
+            Output::Sigma => {
+                let lat = nav.last_ins().map_or(0.0, |s| s.lat);
+                let h = nav.last_ins().map_or(0.0, |s| s.h);
+                self.sigma(c, nav.covariance(), lat, h, t, out);
+            }
+            Output::Status => {}
+        }
     }
 
     fn cmd(&mut self, c: Command) -> &mut GroupWriter {
@@ -150,7 +170,7 @@ impl Writers {
     }
 
     pub fn nav(&mut self, c: &Catalog, s: &InsSample, t: RxTime, out: &mut Outbox) {
-        let w = self.output(Output::Nav);
+        let w = self.writer(Output::Nav);
         if w.is_empty() {
             return;
         }
@@ -170,7 +190,7 @@ impl Writers {
     }
 
     pub fn wind(&mut self, c: &Catalog, x: &StateVec, t: RxTime, out: &mut Outbox) {
-        let w = self.output(Output::Wind);
+        let w = self.writer(Output::Wind);
         if w.is_empty() {
             return;
         }
@@ -198,7 +218,7 @@ impl Writers {
         t: RxTime,
         out: &mut Outbox,
     ) {
-        let w = self.output(Output::Sigma);
+        let w = self.writer(Output::Sigma);
         if w.is_empty() {
             return;
         }
@@ -224,7 +244,7 @@ impl Writers {
 
     pub fn status(&mut self, c: &Catalog, v: &StatusValues, t: RxTime, out: &mut Outbox) {
         let ok = self.status_ok;
-        let w = self.output(Output::Status);
+        let w = self.writer(Output::Status);
         if w.is_empty() {
             return;
         }

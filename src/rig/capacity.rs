@@ -11,7 +11,8 @@ use crate::nav::earth;
 use crate::sim::scenario::Scenario;
 use crate::sim::trajectory::Trajectory;
 use crate::wire::Group;
-use crate::wire::fields::{Need, reset};
+use crate::wire::fields::Need;
+use crate::wire::output::reset;
 use crate::wire::{Command, CompiledGroup, Output, Term};
 
 /// The extremes of a flight.

@@ -4,7 +4,7 @@
 
 use crate::can::frame::Frame;
 use crate::codec::catalog::{Catalog, MsgIndex};
-use crate::wire::fields::reset;
+use crate::wire::output::reset;
 use crate::wire::{CompiledGroup, Term};
 
 /// What one frame of the commands carried.

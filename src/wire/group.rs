@@ -85,6 +85,7 @@ pub fn reference_table() -> String {
 mod tests {
     use super::*;
     use crate::wire::fields::*;
+    use crate::wire::output::*;
 
     #[test]
     fn named_positions_match_the_tables() {

@@ -56,7 +56,7 @@ pub const TABLE: [SensorInfo; Sensor::N] = [
         key: "adc",
         fields_key: "adc.fields",
         short: "adc",
-        label: "air data",
+        label: "ADC",
         noun: "Air data samples",
         samples: "adc_samples",
         rejected: "adc_rejected",

@@ -20,7 +20,7 @@ use adins::rig::{Rig, RigOptions};
 use adins::sim::flight::sigma_horizontal_m;
 use adins::sim::scenario::Scenario;
 use adins::sim::scenario_file;
-use adins::wire::fields::reset;
+use adins::wire::output::reset;
 use std::collections::BTreeMap;
 use std::convert::Infallible;
 use std::path::Path;

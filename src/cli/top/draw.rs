@@ -127,18 +127,8 @@ fn header(f: &mut Frame, area: Rect, m: &Model, s: &Value, now: f64) {
 
 fn sources_table(f: &mut Frame, area: Rect, m: &Model, s: &Value) {
     let e = &s["engine"];
-    let rows = [
-        ("INS", "ins", "ins_ok", "ins_cycles", "ins_rejected"),
-        ("ADC", "adc", "adc_ok", "adc_samples", "adc_rejected"),
-        (
-            "flux valve",
-            "flux_valve",
-            "fv_ok",
-            "fv_samples",
-            "fv_rejected",
-        ),
-    ]
-    .map(|(label, key, ok, accepted, rejected)| {
+    let rows = crate::wire::sensor::TABLE.iter().map(|i| {
+        let (label, key, ok, accepted, rejected) = (i.label, i.key, i.ok, i.samples, i.rejected);
         let ok = e["health"][ok].as_bool();
         let (text, style) = match ok {
             Some(true) => ("ok", good()),

@@ -4,6 +4,7 @@
 //! the mapping back is by name, not a list to keep in step.
 
 use crate::driver::metrics::parse::Scrape;
+use crate::wire::Sensor;
 use serde_json::{Map, Value, json};
 use std::io::{Read as _, Write as _};
 use std::net::{SocketAddr, TcpStream};
@@ -103,7 +104,10 @@ pub fn status_of(s: &Scrape) -> Value {
     let engine = json!({
         "phase": phase,
         "counters": fields("adins_engine_", &[]),
-        "health": {"ins_ok": ok("ins"), "adc_ok": ok("adc"), "fv_ok": ok("flux_valve")},
+        "health": Sensor::ALL
+            .iter()
+            .map(|s| (s.info().ok.to_string(), json!(ok(s.key()))))
+            .collect::<Map<_, _>>(),
         "resets": fields("adins_resets_", &[]),
         "last_ack": one("adins_resets_last_ack").map(count),
         "ins_not_acking": flag(one("adins_ins_not_acking")),
@@ -126,7 +130,7 @@ pub fn status_of(s: &Scrape) -> Value {
         })
     };
     let mut sources = Map::new();
-    for src in ["ins", "adc", "flux_valve"] {
+    for src in Sensor::ALL.map(Sensor::key) {
         let age = s.get("adins_source_age_seconds", &[("source", src)]);
         sources.insert(src.into(), json!({ "age_s": age }));
     }

@@ -184,6 +184,57 @@ mod tests {
     }
 
     #[test]
+    fn every_sensor_reaches_the_status_json_the_metrics_and_the_screen() {
+        use crate::driver::metrics::parse::Scrape;
+        use crate::driver::metrics::render::render;
+        use crate::wire::Sensor;
+        let snap = crate::driver::metrics::test_snapshot::snapshot();
+        let json = serde_json::to_value(&snap.status).unwrap();
+        let text = render(std::sync::Arc::new(snap.clone()));
+        let scrape = Scrape::parse(&text).unwrap();
+        let from_metrics = from_metrics::status_of(&scrape);
+        let mut m = Model::default();
+        m.accept(&json.to_string(), Path::new("s.json"));
+        let screen = screen(&m, snap.status.driver.taken_at + 0.5);
+        for s in Sensor::ALL {
+            let i = s.info();
+            let (e, d) = (&json["engine"], &json["driver"]);
+            for c in [i.samples, i.rejected] {
+                assert!(e["counters"][c].is_u64(), "status JSON: no counter {c}");
+                let metric = format!("adins_engine_{c}_total");
+                assert!(scrape.get(&metric, &[]).is_some(), "metrics: no {metric}");
+            }
+            assert!(e["health"][i.ok].is_boolean(), "status JSON: no {}", i.ok);
+            assert!(
+                e["health"].get(i.last_t).is_some(),
+                "status JSON: no {}",
+                i.last_t
+            );
+            assert!(
+                d["sources"][i.key].is_object(),
+                "status JSON: no source {}",
+                i.key
+            );
+            let l = [("source", i.key)];
+            assert!(
+                scrape.get("adins_source_ok", &l).is_some(),
+                "metrics: no {}",
+                i.key
+            );
+            assert_eq!(
+                from_metrics["engine"]["health"][i.ok], e["health"][i.ok],
+                "top from metrics: {}",
+                i.ok
+            );
+            assert!(
+                screen.lines().any(|line| line.contains(i.label)),
+                "top shows no {} row:\n{screen}",
+                i.label
+            );
+        }
+    }
+
+    #[test]
     fn the_metrics_of_a_snapshot_show_as_its_status_json_does() {
         use crate::driver::metrics::parse::Scrape;
         use crate::driver::metrics::render::render;

@@ -166,7 +166,7 @@ pub struct Collector {
     pub sessions: u64,
     pub timeline: Vec<TimelineSample>,
     next_timeline: f64,
-    last_state: Option<(Phase, bool, bool, bool)>,
+    last_state: Option<(Phase, crate::wire::PerSensor<bool>)>,
     pub fusions: [Vec<Fusion>; AID_COUNT],
     pub nis: [NisStats; AID_COUNT],
     pub resets: Vec<ResetEvent>,
@@ -486,12 +486,7 @@ impl Collector {
 
     fn on_timeline(&mut self, e: &Engine, rx: f64, force: bool) {
         let h = e.health();
-        let state = (
-            e.phase(),
-            h.ok[Sensor::Ins],
-            h.ok[Sensor::Adc],
-            h.ok[Sensor::FluxValve],
-        );
+        let state = (e.phase(), h.ok);
         if !force && rx < self.next_timeline && self.last_state == Some(state) {
             return;
         }

@@ -20,6 +20,8 @@ pub const PINK: RGBColor = RGBColor(227, 119, 194);
 pub const GREY: RGBColor = RGBColor(127, 127, 127);
 pub const OLIVE: RGBColor = RGBColor(188, 189, 34);
 pub const CYAN: RGBColor = RGBColor(23, 190, 207);
+/// The health plot's colour of each sensor, in [`Sensor`] order.
+const HEALTH_COLOURS: [RGBColor; 3] = [BLUE, ORANGE, PURPLE];
 pub const BLACK: RGBColor = RGBColor(20, 20, 20);
 const TURN: RGBColor = RGBColor(255, 214, 140);
 const PALETTE: [RGBColor; 10] = [
@@ -634,15 +636,11 @@ pub fn measurements(c: &Collector) -> Section {
 /// One engine counter, read from the counters.
 type CounterOf = fn(&crate::engine::Counters) -> u64;
 
-/// Counters plotted over time, with their names.
-const COUNTERS: [(&str, CounterOf); 17] = [
-    ("parity errors (words)", |c| c.parity_words),
-    ("unusable words (SSM, label)", |c| c.unusable_words),
-    ("INS samples rejected", |c| c.rejected[Sensor::Ins]),
-    ("ADC samples rejected", |c| c.rejected[Sensor::Adc]),
-    ("flux-valve samples rejected", |c| {
-        c.rejected[Sensor::FluxValve]
-    }),
+/// A counter plotted over time, with its name.
+type Named = (String, Box<dyn Fn(&crate::engine::Counters) -> u64>);
+
+/// Counters plotted over time after the per-sensor rejections.
+const COUNTERS_AFTER_SENSORS: [(&str, CounterOf); 12] = [
     ("range rejections", |c| c.range_rejected),
     ("out of order", |c| c.out_of_order),
     ("incomplete cycles", |c| c.incomplete_cycles),
@@ -656,6 +654,27 @@ const COUNTERS: [(&str, CounterOf); 17] = [
     ("outputs saturated", |c| c.outputs_saturated),
     ("outbox overflows", |c| c.outbox_overflow),
 ];
+
+/// Every counter plotted over time: word faults, each sensor's rejected samples, the rest.
+fn counters() -> Vec<Named> {
+    let mut v: Vec<Named> = vec![
+        ("parity errors (words)".into(), Box::new(|c| c.parity_words)),
+        (
+            "unusable words (SSM, label)".into(),
+            Box::new(|c| c.unusable_words),
+        ),
+    ];
+    for s in Sensor::ALL {
+        v.push((
+            format!("{} samples rejected", s.label()),
+            Box::new(move |c| c.rejected[s]),
+        ));
+    }
+    for (name, get) in COUNTERS_AFTER_SENSORS {
+        v.push((name.to_string(), Box::new(get)));
+    }
+    v
+}
 
 pub fn timeline(c: &Collector) -> Section {
     let tl = &c.timeline;
@@ -681,45 +700,29 @@ pub fn timeline(c: &Collector) -> Section {
         "The phase the status frame reports, over the log's clock.",
     ));
     let mut p = Plot::new("health", "Source health", LOG_T, "");
-    for (k, (name, color, get)) in [
-        (
-            "flux valve",
-            PURPLE,
-            (|h: &crate::engine::Health| h.ok[Sensor::FluxValve]) as fn(&_) -> bool,
-        ),
-        ("ADC", ORANGE, |h| h.ok[Sensor::Adc]),
-        ("INS", BLUE, |h| h.ok[Sensor::Ins]),
-    ]
-    .into_iter()
-    .enumerate()
-    {
+    // One band per sensor, the first at the top.
+    for (k, sensor) in Sensor::ALL.iter().rev().enumerate() {
         p.items.push(Item::steps(
-            name,
-            color,
+            sensor.label(),
+            HEALTH_COLOURS[sensor.index() % HEALTH_COLOURS.len()],
             tl.iter()
                 .map(|s| {
                     (
                         s.rx,
-                        2.0 * k as f64 + if get(&s.health) { 1.0 } else { 0.0 },
+                        2.0 * k as f64 + if s.health.ok[*sensor] { 1.0 } else { 0.0 },
                     )
                 })
                 .collect(),
         ));
     }
     p.y_labels = Some(
-        [
-            "flux valve lost",
-            "flux valve ok",
-            "ADC lost",
-            "ADC ok",
-            "INS lost",
-            "INS ok",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
+        Sensor::ALL
+            .iter()
+            .rev()
+            .flat_map(|s| [format!("{} lost", s.label()), format!("{} ok", s.label())])
+            .collect(),
     );
-    p.y_range = Some((-0.5, 5.5));
+    p.y_range = Some((-0.5, 2.0 * Sensor::N as f64 - 0.5));
     p.height = 240;
     figures.push(fig(
         p,
@@ -732,14 +735,15 @@ pub fn timeline(c: &Collector) -> Section {
         LOG_T,
         "count",
     );
-    let mut zero = Vec::new();
-    for (k, (name, get)) in COUNTERS.iter().enumerate() {
+    let mut zero: Vec<String> = Vec::new();
+    let all = counters();
+    for (k, (name, get)) in all.iter().enumerate() {
         if get(&last) == 0 {
-            zero.push(*name);
+            zero.push(name.clone());
             continue;
         }
         p.items.push(Item::steps(
-            *name,
+            name.as_str(),
             PALETTE[k % PALETTE.len()],
             tl.iter().map(|s| (s.rx, get(&s.counters) as f64)).collect(),
         ));
@@ -754,7 +758,7 @@ pub fn timeline(c: &Collector) -> Section {
                 .collect(),
         ));
     } else {
-        zero.push("innovations rejected by the gate");
+        zero.push("innovations rejected by the gate".into());
     }
     let caption = if zero.is_empty() {
         "Every counter of a rejection or fault, cumulative.".to_string()
@@ -781,8 +785,8 @@ pub fn timeline(c: &Collector) -> Section {
     }
 }
 
-fn p_zero_note(zero: &[&str]) -> bool {
-    zero.len() == COUNTERS.len() + 1
+fn p_zero_note(zero: &[String]) -> bool {
+    zero.len() == counters().len() + 1
 }
 
 pub fn frames(c: &Collector, table: String) -> Section {

@@ -90,16 +90,11 @@ fn summary_table(s: &Summary) -> String {
             format!("{:.1}", s.log_duration_s),
         ),
         (
-            "INS cycles accepted".into(),
-            c.samples[Sensor::Ins].to_string(),
-        ),
-        (
-            "ADC / flux-valve samples".into(),
             format!(
-                "{} / {}",
-                c.samples[Sensor::Adc],
-                c.samples[Sensor::FluxValve]
+                "{} samples accepted",
+                Sensor::ALL.map(Sensor::label).join(" / ")
             ),
+            Sensor::ALL.map(|s| c.samples[s].to_string()).join(" / "),
         ),
         (
             "fusions / rejected by the gate".into(),
