@@ -43,7 +43,7 @@ pub use time::{RxTime, SourceTime};
 use assembly::{Assembler, Step};
 use config::GatewayConfig;
 use outputs::{Outbox, StatusValues};
-use phase::{CoarseAlignment, Situation};
+use phase::Situation;
 use resets::{InFlight, ResetTracker, Timeout};
 use source::Rejection;
 use source::air_data::AirDataSource;
@@ -54,9 +54,10 @@ use timers::{RxTimer, RxTimers, SourceTimer, SourceTimers};
 use crate::can::frame::Frame;
 use crate::codec::message::DecodeError;
 use crate::nav::feedback::Reset;
+use crate::nav::aid::flux_valve::Alignment;
 use crate::nav::navigator::{self, Aid, Navigator, NavigatorConfig};
 use crate::nav::params::si;
-use crate::nav::sensors::{FluxValveSample, wrap_pi};
+use crate::nav::sensors::FluxValveSample;
 use crate::nav::state::*;
 use crate::wire::{Command, Output, PerSensor, Sensor};
 use nalgebra::Vector3;
@@ -81,7 +82,8 @@ pub struct Engine {
     ok: PerSensor<bool>,
     /// Source time of each sensor's last accepted sample.
     last_t: PerSensor<Option<SourceTime>>,
-    align: CoarseAlignment,
+    /// The coarse azimuth alignment's averaging, the direct flight's own (`nav::aid`).
+    align: Alignment,
     phase: Phase,
     resets: ResetTracker,
     /// Source time of the last send of the reset set in flight.
@@ -149,7 +151,7 @@ impl Engine {
             fv: FluxValveSource::default(),
             ok: PerSensor::default(),
             last_t: PerSensor::default(),
-            align: CoarseAlignment::default(),
+            align: Alignment::default(),
             phase: Phase::Init,
             resets: ResetTracker::new(),
             last_send: SourceTime::NEVER,
@@ -530,8 +532,7 @@ impl Engine {
     }
 
     fn aligned(&self) -> bool {
-        self.align
-            .done(self.cfg.file.filter.coarse_alignment_samples)
+        self.align.samples >= self.cfg.file.filter.coarse_alignment_samples
     }
 
     fn on_adc(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
@@ -553,7 +554,7 @@ impl Engine {
         self.nav.set_aiding(false);
         self.resets.restart();
         self.set_phase(Phase::Init);
-        self.align = CoarseAlignment::default();
+        self.align = Alignment::default();
         self.align_pending = None;
         self.timers = SourceTimers::new();
         self.adc = AirDataSource::new(self.cfg.compiled[Sensor::Adc].fields.mapped_bits());
@@ -584,10 +585,11 @@ impl Engine {
         };
         let decl = self.cfg.sources.flux_valve.declination_deg.to_radians();
         let needed = self.cfg.file.filter.coarse_alignment_samples;
-        let offset = wrap_pi(ins.heading - (f.magnetic_heading + decl));
-        let Some(mean) = self.align.add(offset, needed) else {
+        self.align.push(ins.heading, f.magnetic_heading, decl);
+        if self.align.samples != needed {
             return;
-        };
+        }
+        let mean = self.align.offset();
         let reset = Reset {
             dphi: Vector3::new(0.0, 0.0, mean),
             ..Reset::default()
@@ -597,14 +599,14 @@ impl Engine {
             // with the covariance the flux valve's error model leaves (set first: it rewrites
             // φ_U's estimate as the alignment's own error).
             self.nav
-                .coarse_alignment_covariance(mean, self.align.samples());
+                .coarse_alignment_covariance(mean, self.align.samples);
             self.nav.add_to_estimate(&reset);
         } else {
             self.nav.apply_external_reset(&reset);
             if self.resets.idle() {
                 let set = self.resets.start(reset, Vector3::zeros());
                 self.send_set(&set, SourceTimer::AckTimeout);
-                self.align_pending = Some((mean, self.align.samples()));
+                self.align_pending = Some((mean, self.align.samples));
             }
         }
         self.nav.set_aiding(true);

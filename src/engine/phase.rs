@@ -1,7 +1,6 @@
 //! The engine's phase (what the status frame reports) and the coarse azimuth alignment that
 //! ends the `Align` phase.
 
-use crate::nav::sensors::wrap_pi;
 
 /// Engine phase, as the status frame reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -70,48 +69,9 @@ pub struct Situation {
     pub level_sigma_below_1_arcmin: bool,
 }
 
-/// Coarse azimuth alignment: the platform-minus-magnetic heading averaged over a number of
-/// flux-valve samples (as unit vectors, so ±180° averages right).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct CoarseAlignment {
-    sin: f64,
-    cos: f64,
-    samples: u32,
-}
-
-impl CoarseAlignment {
-    pub fn samples(&self) -> u32 {
-        self.samples
-    }
-
-    pub fn done(&self, needed: u32) -> bool {
-        self.samples >= needed
-    }
-
-    /// Adds one azimuth offset (platform heading − (magnetic heading + declination)); the mean
-    /// offset when this sample completes the alignment.
-    pub fn add(&mut self, offset: f64, needed: u32) -> Option<f64> {
-        let z = wrap_pi(offset);
-        self.sin += z.sin();
-        self.cos += z.cos();
-        self.samples += 1;
-        (self.samples == needed).then(|| self.sin.atan2(self.cos))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn alignment_averages_across_the_wrap() {
-        let mut a = CoarseAlignment::default();
-        let d = std::f64::consts::PI - 0.01;
-        assert_eq!(a.add(d, 2), None);
-        let m = a.add(-d, 2).unwrap();
-        assert!((m.abs() - std::f64::consts::PI).abs() < 1e-9, "{m}");
-        assert!(a.done(2));
-    }
 
     #[test]
     fn phases_follow_the_situation() {

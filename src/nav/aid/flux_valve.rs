@@ -221,3 +221,19 @@ impl Alignment {
         self.sin.atan2(self.cos)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn alignment_averages_across_the_wrap() {
+        let mut a = Alignment::default();
+        let d = std::f64::consts::PI - 0.01;
+        a.push(d, 0.0, 0.0);
+        a.push(-d, 0.0, 0.0);
+        let m = a.offset();
+        assert!((m.abs() - std::f64::consts::PI).abs() < 1e-9, "{m}");
+        assert_eq!(a.samples, 2);
+    }
+}
