@@ -281,7 +281,10 @@ impl Rig {
             0
         };
         let d = &mut self.devices[Sensor::Ins];
-        // Body axes right, forward, up.
+        // The navigation body axes are right, forward, up; the wire's signs are ARINC 429/704's
+        // (docs/equipment.md): rates about the right axis (326, nose up) and the forward axis
+        // (327, right wing down) are right-handed about those axes, but 330 is positive nose
+        // RIGHT, i.e. about body down: minus the rate about up.
         for (i, v) in [
             (ins::LAT, s.lat),
             (ins::LON, s.lon),
@@ -297,7 +300,7 @@ impl Rig {
             (ins::F_UP, f_b.z),
             (ins::RATE_PITCH, w_b.x),
             (ins::RATE_ROLL, w_b.y),
-            (ins::RATE_YAW, w_b.z),
+            (ins::RATE_YAW, -w_b.z),
         ] {
             d.set(i, v);
         }

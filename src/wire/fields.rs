@@ -77,29 +77,59 @@ pub const INS: &[FieldSpec] = &[
     f("lat", Angle, Always, "latitude"),
     f("lon", Angle, Always, "longitude"),
     f("alt", Length, Always, "inertial altitude"),
-    f("vel_n", Speed, Always, "north velocity"),
-    f("vel_e", Speed, Always, "east velocity"),
-    f("vel_u", Speed, Always, "vertical velocity, up positive"),
-    f("pitch", Angle, Always, "pitch"),
-    f("roll", Angle, Always, "roll, right wing down positive"),
-    f("heading", Angle, Always, "true (platform) heading"),
+    f(
+        "vel_n",
+        Speed,
+        Always,
+        "north velocity, north positive (as ARINC 429 label 366)",
+    ),
+    f(
+        "vel_e",
+        Speed,
+        Always,
+        "east velocity, east positive (as ARINC 429 label 367)",
+    ),
+    f(
+        "vel_u",
+        Speed,
+        Always,
+        "vertical velocity, up positive (as ARINC 429 label 365)",
+    ),
+    f(
+        "pitch",
+        Angle,
+        Always,
+        "pitch, nose up positive (as ARINC 429 label 324)",
+    ),
+    f(
+        "roll",
+        Angle,
+        Always,
+        "roll, right wing down positive (as ARINC 429 label 325)",
+    ),
+    f(
+        "heading",
+        Angle,
+        Always,
+        "true (platform) heading, clockwise from north (as ARINC 429 label 314)",
+    ),
     f(
         "f_forward",
         Acceleration,
         Always,
-        "body specific force along the nose",
+        "body specific force along the nose, forward positive (as ARINC 429 label 331)",
     ),
     f(
         "f_right",
         Acceleration,
         Always,
-        "body specific force to the right",
+        "body specific force to the right, right positive (as ARINC 429 label 332)",
     ),
     f(
         "f_up",
         Acceleration,
         Always,
-        "body specific force up (normal)",
+        "body specific force up (normal), up positive: +1 g in level flight (as ARINC 429 label 333)",
     ),
     f(
         "ack_seq",
@@ -107,9 +137,24 @@ pub const INS: &[FieldSpec] = &[
         Feedback,
         "sequence number of the last reset set applied",
     ),
-    f("rate_pitch", AngularRate, Optional, "body pitch rate"),
-    f("rate_roll", AngularRate, Optional, "body roll rate"),
-    f("rate_yaw", AngularRate, Optional, "body yaw rate"),
+    f(
+        "rate_pitch",
+        AngularRate,
+        Optional,
+        "body pitch rate, nose up positive (as ARINC 429 label 326)",
+    ),
+    f(
+        "rate_roll",
+        AngularRate,
+        Optional,
+        "body roll rate, right wing down positive (as ARINC 429 label 327)",
+    ),
+    f(
+        "rate_yaw",
+        AngularRate,
+        Optional,
+        "body yaw rate, nose right positive (as ARINC 429 label 330)",
+    ),
     f("mode", Dimensionless, Optional, "INS mode word"),
     f("valid", Dimensionless, Optional, "INS valid flag"),
     f(
@@ -167,7 +212,12 @@ pub mod flux_valve {
     pub const MAGNETIC_HEADING: usize = 0;
 }
 
-pub const FLUX_VALVE: &[FieldSpec] = &[f("magnetic_heading", Angle, Always, "magnetic heading")];
+pub const FLUX_VALVE: &[FieldSpec] = &[f(
+    "magnetic_heading",
+    Angle,
+    Always,
+    "magnetic heading, clockwise from magnetic north (as ARINC 429 label 320)",
+)];
 
 /// Positions in [`NAV`].
 pub mod nav {
