@@ -7,10 +7,11 @@
 //! Exits 1 (with the located error) if anything is wrong.
 
 use crate::codec::catalog::Catalog;
+use crate::codec::catalog::MsgIndex;
 use crate::config::ConfigSource;
 use crate::config::search::{FileArg, Found, Kind, Layer, SearchPath};
 use crate::engine::config::{ClockSource, GatewayConfig};
-use crate::wire::{CompiledGroup, Group, Term};
+use crate::wire::{CompiledGroup, CompiledSource, Group, Term};
 use anyhow::Result;
 use std::fmt::Write as _;
 use std::process::ExitCode;
@@ -138,6 +139,12 @@ fn rate_of(c: &Catalog, t: &Term, default: &str) -> String {
         })
 }
 
+/// A source's message rate: the device's period (`cycle_ms` or the DBC's).
+fn source_rate(c: &Catalog, src: &CompiledSource, t: &Term, default: &str) -> String {
+    src.period_of(c, t.message)
+        .map_or(default.to_string(), |p| format!("{:.4} Hz", 1.0 / p))
+}
+
 fn group_rows(out: &mut String, c: &Catalog, g: &CompiledGroup, rate: &str) {
     for (spec, terms) in g.group.specs().iter().zip(&g.fields) {
         for (k, t) in terms.iter().enumerate() {
@@ -174,8 +181,13 @@ pub fn report(cfg: &GatewayConfig) -> String {
     for (s, src) in cfg.compiled.iter() {
         let how = if let Some(e) = src.end {
             format!(
-                "a cycle ends at {} (slower fields held)",
-                c.messages()[src.messages[e].0 as usize].name
+                "a cycle ends at {}{} (slower fields held)",
+                c.messages()[src.messages[e].0 as usize].name,
+                if src.end_implied {
+                    ", its fastest mandatory message"
+                } else {
+                    ""
+                }
             )
         } else {
             format!(
@@ -216,8 +228,16 @@ pub fn report(cfg: &GatewayConfig) -> String {
             s.key(),
             src.timeout_s
         );
+        if let Some(w) = timing_warning(c, s.key(), src) {
+            let _ = writeln!(out, "  warning: {w}");
+        }
         out.push_str(HEADER);
-        group_rows(&mut out, c, &src.fields, "every cycle");
+        for (spec, terms) in src.fields.group.specs().iter().zip(&src.fields.fields) {
+            for (k, t) in terms.iter().enumerate() {
+                let name = if k == 0 { spec.name } else { "  +" };
+                row(&mut out, c, name, t, &source_rate(c, src, t, "every cycle"));
+            }
+        }
         if src.copies.iter().any(|t| !t.is_empty()) {
             let _ = writeln!(
                 out,
@@ -225,7 +245,13 @@ pub fn report(cfg: &GatewayConfig) -> String {
             );
             for (spec, terms) in s.specs().iter().zip(&src.copies) {
                 for t in terms {
-                    row(&mut out, c, spec.name, t, &rate_of(c, t, "every cycle"));
+                    row(
+                        &mut out,
+                        c,
+                        spec.name,
+                        t,
+                        &source_rate(c, src, t, "every cycle"),
+                    );
                 }
             }
         }
@@ -269,6 +295,53 @@ pub fn report(cfg: &GatewayConfig) -> String {
         own.join(" ")
     );
     out
+}
+
+/// Why a source's cycles may not come as its device sends them: messages at different periods
+/// and no `end` to say how a cycle ends (then the fastest mandatory message ends it, or, if
+/// one has no period, a cycle needs every message and completes only as often as the slowest
+/// comes), or a time message slower than the cycle's end (cycles without it are dropped).
+pub fn timing_warning(c: &Catalog, key: &str, src: &CompiledSource) -> Option<String> {
+    let name = |m: MsgIndex| c.get(m).map_or("?", |d| d.name.as_str()).to_string();
+    let rates = || {
+        src.messages
+            .iter()
+            .map(|&m| match src.period_of(c, m) {
+                Some(p) => format!("{} {} ms", name(m), (p * 1000.0).round()),
+                None => format!("{} (no period)", name(m)),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if src.end_implied {
+        let e = src.messages[src.end?];
+        return Some(format!(
+            "its messages come at different periods ({}) and no `{key}.end` says how a cycle \
+             ends: it ends at {}, the fastest mandatory message; set `{key}.end` to say so",
+            rates(),
+            name(e)
+        ));
+    }
+    if src.end.is_none() && src.mixed_rates(c) {
+        return Some(format!(
+            "its messages come at different periods ({}) and no `{key}.end` says how a cycle \
+             ends: a cycle completes only when every message has come, as often as the \
+             slowest; set `{key}.end` (or each message's period, `{key}.cycle_ms`)",
+            rates()
+        ));
+    }
+    let (t, e) = (src.time.first()?, src.messages[src.end?]);
+    match (src.period_of(c, t.message), src.period_of(c, e)) {
+        (Some(pt), Some(pe)) if pt > pe + 1e-9 => Some(format!(
+            "its time message {} ({} ms) is slower than the cycle's end {} ({} ms): cycles \
+             without it are dropped",
+            name(t.message),
+            (pt * 1000.0).round(),
+            name(e),
+            (pe * 1000.0).round()
+        )),
+        _ => None,
+    }
 }
 
 fn sent(g: &CompiledGroup, rate: &str) -> String {

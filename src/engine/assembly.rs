@@ -7,7 +7,10 @@
 //!   else the time message's receive time.
 //! - with an `end` message: a cycle is complete when the end message arrives; fields of
 //!   messages that did not come in this cycle (slower labels) are held from their last value,
-//!   and are unusable until they have come once.
+//!   and are unusable until they have come once and once their message is older than the
+//!   source's timeout. A source whose messages come at different periods and that configures
+//!   no `end` ends its cycle at its fastest mandatory message
+//!   ([`CompiledSource::fastest_mandatory`]), so every sample of it is used.
 //! - otherwise: a cycle opens at the first message of a new round (a message already seen
 //!   opens the next) and is complete when every message has arrived.
 //!
@@ -72,6 +75,10 @@ pub struct Assembler {
     seen: u32,
     /// Messages ever seen (for held fields).
     ever: u32,
+    /// Per message position, the time of the cycle it last came in; a held field whose message
+    /// is older than `stale_s` is unusable.
+    msg_t: Vec<f64>,
+    stale_s: f64,
     open: bool,
     t: f64,
     time_bad: bool,
@@ -123,6 +130,8 @@ impl Assembler {
             need: (((1u64 << src.messages.len()) - 1) & u64::from(u32::MAX)) as u32,
             seen: 0,
             ever: 0,
+            msg_t: vec![f64::NEG_INFINITY; src.messages.len()],
+            stale_s: src.timeout_s,
             open: false,
             t: 0.0,
             time_bad: false,
@@ -175,8 +184,10 @@ impl Assembler {
             for &i in ids {
                 let i = usize::from(i);
                 v += self.terms[i].si(self.term_val[i]);
-                let never = self.ever & (1 << self.term_msg[i]) == 0;
-                if self.term_bad[i] || never {
+                let pos = usize::from(self.term_msg[i]);
+                let never = self.ever & (1 << pos) == 0;
+                let stale = self.seen & (1 << pos) == 0 && self.t - self.msg_t[pos] > self.stale_s;
+                if self.term_bad[i] || never || stale {
                     unusable |= 1 << f;
                 }
                 if self.term_parity[i] {
@@ -263,6 +274,7 @@ impl Assembler {
         }
         self.seen |= bit;
         self.ever |= bit;
+        self.msg_t[pos] = self.t;
         if let Some(c) = closed {
             return c;
         }

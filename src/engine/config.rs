@@ -207,6 +207,10 @@ pub struct SourceFile {
     pub end: Option<String>,
     /// A cycle also ends at the first frame this long after it began (s).
     pub period_s: Option<f64>,
+    /// The device's transmit period (ms) per message, where it is not the DBC's
+    /// `GenMsgCycleTime`.
+    #[serde(default)]
+    pub cycle_ms: BTreeMap<String, u64>,
     /// INS only: it damps its own vertical channel with baro altitude, as a standalone IRS
     /// does (`nav.toml` [vertical_damping]): the gateway's error model carries that loop, and
     /// the simulated INS does it too.
@@ -517,6 +521,17 @@ fn compile_source(
             Some(pos)
         }
     };
+    let mut cycle_overrides = Vec::new();
+    for (name, &ms) in &sf.cycle_ms {
+        let ckey = format!("{key}.cycle_ms.{name}");
+        let mi = catalog
+            .message(name)
+            .map_err(|e| Invalid::new(&ckey, e.to_string()))?;
+        if ms == 0 {
+            return Err(Invalid::new(ckey, "a period must be at least 1 ms"));
+        }
+        cycle_overrides.push((mi, ms as f64 / 1000.0));
+    }
     if let Some(p) = sf.period_s
         && !(p.is_finite() && p > 0.0)
     {
@@ -525,7 +540,7 @@ fn compile_source(
             format!("must be a positive number of seconds, got {p}"),
         ));
     }
-    Ok(CompiledSource {
+    let mut src = CompiledSource {
         time_wrap_s: use_time
             .then(|| wire::compile::time_wrap(catalog, &time))
             .flatten(),
@@ -537,7 +552,17 @@ fn compile_source(
         end,
         period_s: sf.period_s,
         copies: copies.fields,
-    })
+        cycle_overrides,
+        end_implied: false,
+    };
+    // Messages at different periods and nothing saying how a cycle ends: waiting for every
+    // message would complete a cycle only as often as the slowest comes, so the fastest
+    // mandatory message ends it (`adins check` warns).
+    if src.end.is_none() && src.mixed_rates(catalog) {
+        src.end = src.fastest_mandatory(catalog);
+        src.end_implied = src.end.is_some();
+    }
+    Ok(src)
 }
 
 /// Builds one value per sensor, stopping at the first error.

@@ -3,10 +3,9 @@
 //! (rolling over at the tag's range), its cycle's end message last — so the rig publishes
 //! exactly what a gateway reads, however the configuration maps it.
 //!
-//! Every message goes out with every sample, except in a source whose cycle ends on an `end`
-//! message (its slower fields held by the gateway): there a message with a DBC cycle time
-//! (`GenMsgCycleTime`) longer than the sample interval goes out at that period, as a real
-//! device's slower labels do.
+//! Every message goes out at its own period, as a real device's labels do: the source's
+//! `cycle_ms`, else its DBC cycle time (`GenMsgCycleTime`). The fastest messages, those without
+//! a period and the cycle's end message go out with every sample; a slower one at its period.
 
 use crate::can::frame::Frame;
 use crate::codec::catalog::Catalog;
@@ -41,17 +40,20 @@ impl DeviceFrames {
         let writer =
             GroupWriter::with_order(catalog, &src.fields, Some(&src.copies), &order, &extra);
         let n = src.fields.fields.len();
-        let held = src.end.is_some();
-        let last = order.last().copied();
+        let end = src.end.map(|e| src.messages[e]);
+        let periods: Vec<Option<f64>> = writer
+            .messages()
+            .map(|m| src.period_of(catalog, m))
+            .collect();
+        let fastest = periods
+            .iter()
+            .flatten()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         let period: Vec<Option<f64>> = writer
             .messages()
-            .map(|m| {
-                let slower = held && Some(m) != last;
-                slower
-                    .then(|| catalog.get(m).and_then(|d| d.cycle_time_ms))
-                    .flatten()
-                    .map(|ms| ms as f64 / 1000.0)
-            })
+            .zip(periods)
+            .map(|(m, p)| p.filter(|&p| Some(m) != end && p > fastest + 1e-9))
             .collect();
         Self {
             next_due: vec![f64::NEG_INFINITY; period.len()],

@@ -77,11 +77,65 @@ pub struct CompiledSource {
     pub period_s: Option<f64>,
     /// Per field, signals that carry the same value on their own.
     pub copies: Vec<Vec<Term>>,
+    /// The device's transmit periods (s) where the configuration overrides the DBC's
+    /// `GenMsgCycleTime` (`[SOURCE] cycle_ms`).
+    pub cycle_overrides: Vec<(MsgIndex, f64)>,
+    /// No `end` was configured but the messages come at different periods: `end` is the
+    /// fastest mandatory message, so every sample of it completes a cycle (slower fields held)
+    /// instead of every slower message leaving cycles incomplete.
+    pub end_implied: bool,
 }
 
 impl CompiledSource {
     pub fn group(&self) -> Group {
         self.fields.group
+    }
+
+    /// The period (s) at which the device sends message `m`: the configuration's `cycle_ms`,
+    /// else the DBC's `GenMsgCycleTime` (none when absent or 0, event-driven).
+    pub fn period_of(&self, catalog: &Catalog, m: MsgIndex) -> Option<f64> {
+        if let Some(&(_, p)) = self.cycle_overrides.iter().find(|(o, _)| *o == m) {
+            return Some(p);
+        }
+        catalog
+            .get(m)
+            .and_then(|d| d.cycle_time_ms)
+            .filter(|&ms| ms > 0)
+            .map(|ms| ms as f64 / 1000.0)
+    }
+
+    /// Whether the cycle's messages come at different periods (those whose period is known).
+    pub fn mixed_rates(&self, catalog: &Catalog) -> bool {
+        let mut p = self
+            .messages
+            .iter()
+            .filter_map(|&m| self.period_of(catalog, m));
+        let first = p.next();
+        p.any(|q| first.is_some_and(|f| (q - f).abs() > 1e-9))
+    }
+
+    /// The position in `messages` of the fastest message carrying a mandatory field (or the
+    /// time tag); among equals the last listed, as a device sends its cycle in order. None if
+    /// one of them has no known period.
+    pub fn fastest_mandatory(&self, catalog: &Catalog) -> Option<usize> {
+        let specs = self.fields.group.specs();
+        let mandatory = |m: MsgIndex| {
+            self.time.first().is_some_and(|t| t.message == m)
+                || specs.iter().zip(&self.fields.fields).any(|(s, terms)| {
+                    s.need == Need::Always && terms.iter().any(|t| t.message == m)
+                })
+        };
+        let mut best: Option<(usize, f64)> = None;
+        for (pos, &m) in self.messages.iter().enumerate() {
+            if !mandatory(m) {
+                continue;
+            }
+            let p = self.period_of(catalog, m)?;
+            if best.is_none_or(|(_, b)| p <= b + 1e-9) {
+                best = Some((pos, p));
+            }
+        }
+        best.map(|(pos, _)| pos)
     }
 }
 
