@@ -122,3 +122,51 @@ fn the_default_wire_has_one_rate_per_source_and_no_warning() {
     let std = GatewayConfig::load(&repo("config/standard-429.toml")).unwrap();
     assert!(!check::report(&std).contains("warning"));
 }
+
+/// A held field is the latest value of a slower message only while that message is younger
+/// than the source's timeout: baro altitude at 1 Hz with a 0.5 s timeout is stale (and its
+/// cycles refused, it being needed) in 9 or 10 of every 20 cycles; with a 1.5 s timeout never.
+#[test]
+fn a_held_field_older_than_the_sources_timeout_is_unusable() {
+    let sc = scenario_file::load(&repo("config/scenarios/short.toml")).unwrap();
+    for (timeout, lo, hi) in [("0.5", 8 * 360, 10 * 361), ("1.5", 0, 0)] {
+        let text = gateway_toml().replacen(
+            "[adc]\ntimeout_s = 0.5\n",
+            &format!("[adc]\ntimeout_s = {timeout}\ncycle_ms = {{ ADC_ALT = 1000 }}\n"),
+            1,
+        );
+        assert_ne!(text, gateway_toml());
+        let cfg =
+            GatewayConfig::from_source(ConfigSource::new(repo("config/lab.toml"), &text)).unwrap();
+        let framed = closed_loop::fly(
+            &cfg,
+            &sc,
+            &FlightConfig::default(),
+            1,
+            &mut |_, _, _| {},
+            &mut |_| {},
+        );
+        let c = framed.engine.counters;
+        let r = c.rejected[Sensor::Adc];
+        assert!((lo..=hi).contains(&r), "timeout {timeout}: {c:#?}");
+        assert_eq!(
+            c.samples[Sensor::Adc] + r,
+            7201,
+            "timeout {timeout}: {c:#?}"
+        );
+        assert_eq!(c.incomplete_cycles, 0);
+    }
+}
+
+#[test]
+fn a_period_for_a_message_the_dbc_lacks_or_of_0_ms_is_refused() {
+    for (bad, key) in [
+        ("cycle_ms = { NO_SUCH = 100 }", "adc.cycle_ms.NO_SUCH"),
+        ("cycle_ms = { ADC_CAS = 0 }", "adc.cycle_ms.ADC_CAS"),
+    ] {
+        let text = gateway_toml().replacen("[adc]\n", &format!("[adc]\n{bad}\n"), 1);
+        let e = GatewayConfig::from_source(ConfigSource::new(repo("config/lab.toml"), &text))
+            .unwrap_err();
+        assert_eq!(e.key, key, "{e}");
+    }
+}
