@@ -159,16 +159,16 @@ FRAMES = {
             bnr(0o365, "VZ", 32768.0, 15, "ft/min", "Inertial vertical velocity, up positive. " + FT_704)],
          "INS inertial altitude and vertical velocity"),
         ("INS_VN", 0x104, "INS", [
-            bnr(0o366, "VNS", 4096.0, 15, "kt", "N-S velocity. " + FT_704),
+            bnr(0o366, "VNS", 4096.0, 15, "kt", "N-S velocity, north positive. " + FT_704),
             bnr(0o122, "VNF", 1024.0, 18, "m/s", "North velocity, fine", PRIV)],
          "INS north velocity"),
         ("INS_VE", 0x105, "INS", [
-            bnr(0o367, "VEW", 4096.0, 15, "kt", "E-W velocity. " + FT_704),
+            bnr(0o367, "VEW", 4096.0, 15, "kt", "E-W velocity, east positive. " + FT_704),
             bnr(0o123, "VEF", 1024.0, 18, "m/s", "East velocity, fine", PRIV)],
          "INS east velocity"),
         ("INS_ATT", 0x106, "INS", [
-            bnr(0o324, "PITCH", 180.0, 14, "deg", "Pitch angle. " + FT_STD),
-            bnr(0o325, "ROLL", 180.0, 14, "deg", "Roll angle. " + FT_STD)],
+            bnr(0o324, "PITCH", 180.0, 14, "deg", "Pitch angle, nose up positive. " + FT_STD),
+            bnr(0o325, "ROLL", 180.0, 14, "deg", "Roll angle, right wing down positive. " + FT_STD)],
          "INS pitch and roll, standard"),
         ("INS_ATT_FINE", 0x107, "INS", [
             bnr(0o124, "PITCHF", 180.0, 18, "deg", "Pitch angle, fine", PRIV),
@@ -179,18 +179,18 @@ FRAMES = {
             bnr(0o126, "HDGF", 180.0, 18, "deg", "True (platform) heading, fine", PRIV)],
          "INS platform heading"),
         ("INS_RATE_PQ", 0x109, "INS", [
-            bnr(0o326, "P", 128.0, 13, "deg/s", "Body pitch rate. " + FT_704),
-            bnr(0o327, "Q", 128.0, 13, "deg/s", "Body roll rate. " + FT_704)],
+            bnr(0o326, "P", 128.0, 13, "deg/s", "Body pitch rate, nose up positive. " + FT_704),
+            bnr(0o327, "Q", 128.0, 13, "deg/s", "Body roll rate, right wing down positive. " + FT_704)],
          "Body rates, pitch and roll axes"),
         ("INS_RATE_R", 0x10A, "INS", [
-            bnr(0o330, "R", 128.0, 13, "deg/s", "Body yaw rate. " + FT_704)],
+            bnr(0o330, "R", 128.0, 13, "deg/s", "Body yaw rate, nose right positive. " + FT_704)],
          "Body rate, yaw axis"),
         ("INS_ACC_XY", 0x10B, "INS", [
-            bnr(0o331, "AX", 4.0, 12, "g", "Body longitudinal acceleration. " + FT_STD),
-            bnr(0o332, "AY", 4.0, 12, "g", "Body lateral acceleration. " + FT_704)],
+            bnr(0o331, "AX", 4.0, 12, "g", "Body longitudinal acceleration, forward positive. " + FT_STD),
+            bnr(0o332, "AY", 4.0, 12, "g", "Body lateral acceleration, right positive. " + FT_704)],
          "Body accelerations x/y, standard (saturate at 4 g)"),
         ("INS_ACC_Z", 0x10C, "INS", [
-            bnr(0o333, "AZ", 4.0, 12, "g", "Body normal acceleration. " + FT_704),
+            bnr(0o333, "AZ", 4.0, 12, "g", "Body normal acceleration, up positive. " + FT_704),
             bnr(0o127, "AXW", 128.0, 18, "m/s2", "Body x specific force, wide range (fighter: 8 g)", PRIV)],
          "Body acceleration z, standard; x wide"),
         ("INS_ACC_WIDE", 0x10D, "INS", [
@@ -271,29 +271,29 @@ STANDARD = {
             bnr(0o365, "VZ", 32768.0, 15, "ft/min", "Inertial vertical velocity, up positive. " + FT_704)],
          "IRS inertial altitude and vertical velocity", 40),
         ("IRS_VEL", 0x182, "INS", [
-            bnr(0o366, "VNS", 4096.0, 15, "kt", "N-S velocity. " + FT_704),
-            bnr(0o367, "VEW", 4096.0, 15, "kt", "E-W velocity. " + FT_704)],
+            bnr(0o366, "VNS", 4096.0, 15, "kt", "N-S velocity, north positive. " + FT_704),
+            bnr(0o367, "VEW", 4096.0, 15, "kt", "E-W velocity, east positive. " + FT_704)],
          "IRS north and east velocity", 40),
         ("IRS_ATT", 0x183, "INS", [
-            bnr(0o324, "PITCH", 180.0, 14, "deg", "Pitch angle. " + FT_STD),
-            bnr(0o325, "ROLL", 180.0, 14, "deg", "Roll angle. " + FT_STD)],
+            bnr(0o324, "PITCH", 180.0, 14, "deg", "Pitch angle, nose up positive. " + FT_STD),
+            bnr(0o325, "ROLL", 180.0, 14, "deg", "Roll angle, right wing down positive. " + FT_STD)],
          "IRS pitch and roll", 20),
         ("IRS_HDG", 0x184, "INS", [
             bnr(0o314, "HDG", 180.0, 15, "deg", "True heading. " + FT_STD)],
          "IRS true heading", 20),
         ("IRS_RATE_PQ", 0x185, "INS", [
-            bnr(0o326, "P", 128.0, 13, "deg/s", "Body pitch rate. " + FT_704),
-            bnr(0o327, "Q", 128.0, 13, "deg/s", "Body roll rate. " + FT_704)],
+            bnr(0o326, "P", 128.0, 13, "deg/s", "Body pitch rate, nose up positive. " + FT_704),
+            bnr(0o327, "Q", 128.0, 13, "deg/s", "Body roll rate, right wing down positive. " + FT_704)],
          "IRS body rates, pitch and roll axes", 20),
         ("IRS_RATE_R", 0x186, "INS", [
-            bnr(0o330, "R", 128.0, 13, "deg/s", "Body yaw rate. " + FT_704)],
+            bnr(0o330, "R", 128.0, 13, "deg/s", "Body yaw rate, nose right positive. " + FT_704)],
          "IRS body rate, yaw axis", 20),
         ("IRS_ACC_XY", 0x187, "INS", [
-            bnr(0o331, "AX", 4.0, 12, "g", "Body longitudinal acceleration. " + FT_STD),
-            bnr(0o332, "AY", 4.0, 12, "g", "Body lateral acceleration. " + FT_704)],
+            bnr(0o331, "AX", 4.0, 12, "g", "Body longitudinal acceleration, forward positive. " + FT_STD),
+            bnr(0o332, "AY", 4.0, 12, "g", "Body lateral acceleration, right positive. " + FT_704)],
          "IRS body accelerations x/y", 20),
         ("IRS_ACC_Z", 0x188, "INS", [
-            bnr(0o333, "AZ", 4.0, 12, "g", "Body normal acceleration. " + FT_704)],
+            bnr(0o333, "AZ", 4.0, 12, "g", "Body normal acceleration, up positive. " + FT_704)],
          "IRS body normal acceleration; the last frame of each 50 Hz cycle", 20),
     ],
     "adc": [

@@ -1,7 +1,7 @@
 //! Every body-axis and sign convention of the INS fields against ARINC 429 / 704, written out
 //! here as the standard gives them: each field is carried by the standard's label in the
-//! standard configuration's DBC, its field spec (and so `docs/equipment.md`) states the
-//! positive sense, and the rig's output on the wire has that sign in the short scenario's
+//! standard configuration's DBC, whose comment on the signal and the field spec (and so
+//! `docs/equipment.md`) state the positive sense, and the rig's output on the wire has that sign in the short scenario's
 //! manoeuvres (its climb and its right turn).
 
 use adins::codec::catalog::Catalog;
@@ -111,6 +111,16 @@ fn each_field_is_the_standards_label_and_its_spec_states_the_standards_sign() {
                 "{name}: ins.fields.{} ({what}, positive {sense}) is not label {label:03o}",
                 spec.name
             );
+            // The DBC's comment on the signal says it too.
+            let t = g.fields[field][0];
+            let m = gw.catalog.get(t.message).unwrap();
+            let cm = format!("CM_ SG_ {} {} \"", m.id.raw(), m.signals[t.slot].name);
+            let said = gw.catalog.files().iter().any(|f| {
+                let text = std::fs::read_to_string(f).unwrap();
+                text.lines()
+                    .any(|l| l.starts_with(&cm) && l.contains(&format!(", {words}.")))
+            });
+            assert!(said, "{name}: no DBC comment {cm}… says {words:?}");
             assert!(
                 spec.doc.contains(words)
                     && spec
