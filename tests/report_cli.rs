@@ -546,6 +546,7 @@ fn latency_is_the_log_stamp_of_gateway_frames_minus_their_cause() {
         let v = l[k].as_f64().unwrap();
         assert!((v - 700e-6).abs() < 1e-9, "{k} {v}");
     }
+    assert_eq!(l["measured"], true, "{l}");
     assert!(l["note"].as_str().unwrap().contains("kernel"), "{l}");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("data-plot=\"latency\""));
@@ -554,12 +555,53 @@ fn latency_is_the_log_stamp_of_gateway_frames_minus_their_cause() {
     let r = report(&plain, &[]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     let l = &summary(&plain)["latency"];
-    assert_eq!(l["p99_s"], 0.0, "{l}");
+    assert_eq!(l["measured"], false, "{l}");
+    assert!(l["p99_s"].is_null(), "{l}");
     assert!(
         l["note"].as_str().unwrap().contains("0 by construction"),
         "{l}"
     );
     let html = std::fs::read_to_string(plain.join("report.html")).unwrap();
+    assert!(!html.contains("data-plot=\"latency\""));
+}
+
+/// A daemon's `--record` stamps its frames with their cause's stamp, in epoch time: the sim log
+/// moved to 2026 is such a record. f64 seconds at that scale leave a residue of a few ns on the
+/// difference; the report still says 0 by construction and claims no measured latency.
+#[test]
+fn a_record_with_epoch_stamps_has_no_measured_latency() {
+    let f = fixture();
+    const EPOCH_US: u64 = 1_797_724_800_000_000; // 2026-12-20
+    let log = f.dir.join("epoch-record.log");
+    let mut w = LogWriter::new(std::io::BufWriter::new(
+        std::fs::File::create(&log).unwrap(),
+    ));
+    for (us, iface, frame) in &records(&f.log) {
+        w.write(&LogRecord::new(Timestamp::from_micros(EPOCH_US + us), iface, *frame).unwrap())
+            .unwrap();
+    }
+    w.flush().unwrap();
+    drop(w);
+    let out = f.dir.join("epoch-record");
+    let r = adins(&[
+        "report",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    let l = &summary(&out)["latency"];
+    assert!(l["matched_with_replay"].as_u64().unwrap() > 0, "{l}");
+    assert_eq!(l["measured"], false, "{l}");
+    for k in ["p50_s", "p99_s"] {
+        assert!(l[k].is_null(), "{k}: {l}");
+    }
+    assert!(l["outputs"]["max"].is_null(), "{l}");
+    assert!(
+        l["note"].as_str().unwrap().contains("0 by construction"),
+        "{l}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(!html.contains("data-plot=\"latency\""));
 }
 

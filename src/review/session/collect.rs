@@ -28,6 +28,9 @@ pub const NAV_INTERVAL_S: f64 = 0.1;
 pub const TIMELINE_INTERVAL_S: f64 = 0.5;
 /// A truth row belongs to the INS cycle whose source time is this close (tags are 10 µs).
 pub const TRUTH_TOLERANCE_S: f64 = 1e-3;
+/// A latency below this is none: candump logs stamp in µs, and a frame stamped with its
+/// cause's stamp differs from it by f64 rounding only (ns at epoch-scale stamps).
+pub const LATENCY_RESOLUTION_S: f64 = 1e-6;
 
 /// Frame categories of the rate plot: the three sources, the gateway's own, the rest.
 pub const CATEGORIES: [&str; 5] = ["ins", "adc", "flux_valve", "gateway", "other"];
@@ -264,6 +267,15 @@ impl Collector {
 
     pub fn gate(&self) -> f64 {
         self.gate
+    }
+
+    /// Whether the log stamps its gateway frames later than their causes. A daemon's
+    /// `--record` stamps them with their cause's stamp, but epoch-scale stamps in f64 seconds
+    /// leave a residue of a few ns: below 1 µs (the log's resolution) is no latency.
+    pub fn latency_measured(&self) -> bool {
+        self.latency
+            .iter()
+            .any(|l| l.latency_s.abs() >= LATENCY_RESOLUTION_S)
     }
 
     fn rel(&self, t: f64) -> f64 {

@@ -893,7 +893,7 @@ pub fn wind(c: &Collector) -> Section {
 
 pub fn latency(c: &Collector, note: &str) -> Section {
     let mut figures = Vec::new();
-    if c.latency.iter().any(|l| l.latency_s != 0.0) {
+    if c.latency_measured() {
         let mut p = Plot::new("latency", "Gateway frame latency", LOG_T, "ms");
         for (cmd, name, color) in [
             (true, "commands (resets, drift)", RED),

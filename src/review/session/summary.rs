@@ -105,6 +105,10 @@ pub struct LatencyFigures {
     pub matched_with_replay: u64,
     /// The first gateway frame of the log (0-based) that differs from the replay's.
     pub diverged_at: Option<u64>,
+    /// Whether the log's stamps of gateway frames measure a latency: false when every one is
+    /// the stamp of its cause (a daemon `--record`, a sim log), and the figures below are then
+    /// empty rather than a measured 0.
+    pub measured: bool,
     pub commands: Stats,
     pub outputs: Stats,
     pub p50_s: Option<f64>,
@@ -221,20 +225,27 @@ pub fn build(c: &Collector, i: Inputs<'_>) -> Summary {
             _ => {}
         }
     }
+    let measured = c.latency_measured();
     let lat_of = |cmd: bool| -> Vec<f64> {
         c.latency
             .iter()
-            .filter(|l| l.command == cmd)
+            .filter(|l| measured && l.command == cmd)
             .map(|l| l.latency_s)
             .collect()
     };
-    let mut all: Vec<f64> = c.latency.iter().map(|l| l.latency_s).collect();
+    let mut all: Vec<f64> = c
+        .latency
+        .iter()
+        .filter(|_| measured)
+        .map(|l| l.latency_s)
+        .collect();
     all.sort_by(f64::total_cmp);
-    let note = latency_note(c, &all);
+    let note = latency_note(c, measured);
     let latency = LatencyFigures {
         gateway_frames_in_log: c.own_in_log,
         matched_with_replay: c.matched,
         diverged_at: c.diverged_at,
+        measured,
         commands: Stats::of(&lat_of(true)),
         outputs: Stats::of(&lat_of(false)),
         p50_s: percentile(&all, 0.5),
@@ -298,7 +309,7 @@ pub fn build(c: &Collector, i: Inputs<'_>) -> Summary {
     }
 }
 
-fn latency_note(c: &Collector, all: &[f64]) -> String {
+fn latency_note(c: &Collector, measured: bool) -> String {
     if c.own_in_log == 0 {
         return "The log holds no gateway frame (only what the gateway received): it cannot \
                 show when the gateway sent anything."
@@ -311,7 +322,7 @@ fn latency_note(c: &Collector, all: &[f64]) -> String {
         ),
         None => String::new(),
     };
-    if all.iter().all(|l| *l == 0.0) {
+    if !measured {
         return format!(
             "Every gateway frame of the log carries the receive time of its cause (a daemon \
              --record stamps sent frames with the engine's stamp; a sim log with virtual \
