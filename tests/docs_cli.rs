@@ -105,6 +105,27 @@ fn man_page_names_every_subcommand() {
     }
 }
 
+/// `--out` into a directory that does not exist yet (a fresh staging tree) creates it, and
+/// `--help` says so; `--out` onto a file fails and names it.
+#[test]
+fn man_out_creates_the_directory() {
+    let dir = TempDir::new("man-fresh");
+    let deep = dir.join("share/man/man1");
+    let listed = stdout_of(&["man", "--out", deep.to_str().unwrap()]);
+    assert!(deep.join("adins.1").is_file(), "{listed}");
+    assert!(
+        listed.contains(deep.join("adins-sim.1").to_str().unwrap()),
+        "{listed}"
+    );
+    let help = stdout_of(&["man", "--help"]);
+    assert!(help.contains("created"), "{help}");
+    let file = dir.join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let out = adins(&["man", "--out", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("a-file"));
+}
+
 #[test]
 fn man_out_writes_one_page_per_subcommand() {
     let dir = TempDir::new("man");
@@ -140,11 +161,4 @@ fn man_out_writes_one_page_per_subcommand() {
         sim.contains("monte\\-carlo"),
         "adins-sim.1 lacks its options"
     );
-}
-
-#[test]
-fn man_out_to_a_missing_directory_is_an_error() {
-    let out = adins(&["man", "--out", "/nonexistent/adins-man"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("not a directory"));
 }

@@ -15,8 +15,8 @@ pub struct CompletionsArgs {
 
 #[derive(clap::Args, Debug)]
 pub struct ManArgs {
-    /// Write adins.1 and one page per subcommand (adins-sim.1, …) into DIR, which must exist,
-    /// instead of printing adins.1 to stdout.
+    /// Write adins.1 and one page per subcommand (adins-sim.1, …) into DIR (created with its
+    /// parents if it does not exist) instead of printing adins.1 to stdout.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
 }
@@ -43,9 +43,9 @@ pub fn man(cmd: clap::Command, args: ManArgs) -> Result<ExitCode> {
             write_stdout(&buf)?;
         }
         Some(dir) => {
-            if !dir.is_dir() {
-                anyhow::bail!("--out {}: not a directory", dir.display());
-            }
+            // A packaging script writes into a fresh staging tree: make it, as `mkdir -p` does.
+            std::fs::create_dir_all(&dir)
+                .with_context(|| format!("--out {}: creating the directory", dir.display()))?;
             let mut written = Vec::new();
             write_pages(&cmd, &dir, &mut written)?;
             let mut text = String::new();
