@@ -286,7 +286,7 @@ fn metrics_endpoint_serves_the_values_of_the_status_json() {
     let p99 = dr["latency"]["p99_us"].as_f64().unwrap() / 1e6;
     check(
         &s,
-        "adins_latency_summary_seconds",
+        "adins_latency_seconds",
         &[("histogram", "reaction"), ("stat", "p99")],
         &Value::from(p99),
     );

@@ -114,11 +114,8 @@ pub fn status_of(s: &Scrape) -> Value {
     });
     let latency = |h: &str, metric: &str| {
         let q = |stat| {
-            s.get(
-                "adins_latency_summary_seconds",
-                &[("histogram", h), ("stat", stat)],
-            )
-            .map(|v| v * 1e6)
+            s.get("adins_latency_seconds", &[("histogram", h), ("stat", stat)])
+                .map(|v| v * 1e6)
         };
         json!({
             "count": s.get(&format!("{metric}_seconds_count"), &[]).map(count),

@@ -589,7 +589,7 @@ impl Collector for SnapshotCollector {
             }
         }
         w.gauges(
-            "adins_latency_summary",
+            "adins_latency",
             "Exact p50, p99 and max of each latency histogram (as the status JSON gives them).",
             Some(Unit::Seconds),
             &q,

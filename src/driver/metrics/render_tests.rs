@@ -311,14 +311,14 @@ fn histograms_are_cumulative_with_sum_and_count() {
     let p99 = snap.status.driver.latency.p99_us.unwrap() / 1e6;
     assert_eq!(
         s.get(
-            "adins_latency_summary_seconds",
+            "adins_latency_seconds",
             &[("histogram", "reaction"), ("stat", "p99")]
         ),
         Some(p99)
     );
     assert_eq!(
         s.get(
-            "adins_latency_summary_seconds",
+            "adins_latency_seconds",
             &[("histogram", "command"), ("stat", "p99")]
         ),
         None,
