@@ -605,6 +605,67 @@ fn a_record_with_epoch_stamps_has_no_measured_latency() {
     assert!(!html.contains("data-plot=\"latency\""));
 }
 
+/// One figure of a report page: its SVG and its legend, (series name, `rgb(r,g,b)`).
+fn figure<'a>(html: &'a str, plot: &str) -> (&'a str, Vec<(String, String)>) {
+    let at = html
+        .find(&format!("data-plot=\"{plot}\""))
+        .unwrap_or_else(|| panic!("no plot {plot}"));
+    let fig = &html[at..at + html[at..].find("</figure>").unwrap()];
+    let (svg, legend) = fig.split_at(fig.find("<div class=\"legend\">").unwrap());
+    let series = legend
+        .split("<span><i style=\"background:")
+        .skip(1)
+        .map(|s| {
+            let (color, rest) = s.split_once("\"></i>").unwrap();
+            let name = rest.split_once("</span>").unwrap().0;
+            (name.to_string(), color.to_string())
+        })
+        .collect();
+    (svg, series)
+}
+
+/// North and east have one colour each on every plot of the page that has both, and the
+/// alignment's innovation (an azimuth) is in arcmin.
+#[test]
+fn axes_keep_their_colours_and_angles_their_unit() {
+    let out = fixture().dir.join("report-colours");
+    let r = report(&out, &[]);
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let colour = |plot: &str, name: &str| -> String {
+        let (_, legend) = figure(&html, plot);
+        legend
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{plot} has no {name}: {legend:?}"))
+            .1
+            .clone()
+    };
+    for name in ["north", "east"] {
+        let want = colour("ins_minus_corrected_position", name);
+        for plot in [
+            "sigma_position",
+            "sigma_velocity",
+            "ins_minus_corrected_velocity",
+        ] {
+            assert_eq!(colour(plot, name), want, "{name} on {plot}");
+        }
+    }
+    assert_ne!(
+        colour("sigma_position", "north"),
+        colour("sigma_position", "east")
+    );
+    let (svg, _) = figure(&html, "innovation_alignment");
+    // plotters writes each label as `<text …>\nLABEL\n</text>`.
+    let labels: Vec<&str> = svg
+        .split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim()))
+        .collect();
+    assert!(labels.contains(&"arcmin"), "{labels:?}");
+    assert!(!labels.contains(&"m/s"), "{labels:?}");
+}
+
 /// The short sim log with faults: the ADC silent from 100 s to 110 s of log time and one
 /// ARINC word in fifty of the INS frames with a flipped bit (a parity error). The timeline
 /// shows them: the rejection counters are plotted and drawn in the browser, the ADC's health

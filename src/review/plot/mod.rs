@@ -294,7 +294,13 @@ impl Plot {
                     return String::new();
                 }
                 if y_log {
-                    num(sig2(10f64.powf(*v)))
+                    // A decade far below 1 is no 0, which num() makes of it below 1e-12.
+                    let x = sig2(10f64.powf(*v));
+                    if x < 1e-12 {
+                        format!("{x:.1e}")
+                    } else {
+                        num(x)
+                    }
                 } else {
                     num(*v)
                 }
@@ -487,6 +493,29 @@ fn sig2(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A log axis down to 1e-15 (a NIS of an innovation near 0) labels its decades as such:
+    /// no tick reads 0.
+    #[test]
+    fn a_log_axis_has_no_zero_tick() {
+        let mut p = Plot::new("nis", "NIS", "t (s)", "").item(Item::points(
+            "a",
+            BLUE,
+            Mark::Dot,
+            vec![(1.0, 1e-15), (2.0, 10.0)],
+        ));
+        p.y_log = true;
+        let svg = p.svg().unwrap();
+        // plotters writes each label as `<text …>\nLABEL\n</text>`; x runs from 1, so a 0
+        // can only be a y tick.
+        let labels: Vec<&str> = svg
+            .split("<text")
+            .skip(1)
+            .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim()))
+            .collect();
+        assert!(labels.iter().any(|l| l.contains("e-1")), "{labels:?}");
+        assert!(!labels.contains(&"0"), "a tick reads 0: {labels:?}");
+    }
 
     #[test]
     fn an_svg_has_its_series_and_no_data_says_so() {

@@ -29,6 +29,18 @@ const PALETTE: [RGBColor; 10] = [
 const INS_T: &str = "INS time (s)";
 const LOG_T: &str = "log time (s)";
 
+/// Colours of the first, second and third state of a triple, unless [`axis_color`] knows it.
+const ENU_COLORS: [RGBColor; 3] = [RED, BLUE, GREEN];
+
+/// North is blue and east red in every plot, as in the INS − corrected ones.
+fn axis_color(name: &str, otherwise: RGBColor) -> RGBColor {
+    match name {
+        "north" => BLUE,
+        "east" => RED,
+        _ => otherwise,
+    }
+}
+
 fn arcmin(rad: f64) -> f64 {
     rad.to_degrees() * 60.0
 }
@@ -279,7 +291,14 @@ pub fn navigation(c: &Collector) -> Section {
                names: [&str; 3],
                conv: &dyn Fn(f64, &super::collect::NavSample, usize) -> f64| {
         let mut p = Plot::new(id, title, INS_T, unit);
-        for (k, color) in [RED, BLUE, GREEN].into_iter().enumerate() {
+        // North and east in the colours the INS − corrected plots give them, whatever their
+        // order in the state vector (position is north first, velocity east first).
+        for (k, color) in names
+            .iter()
+            .zip(ENU_COLORS)
+            .map(|(n, c)| axis_color(n, c))
+            .enumerate()
+        {
             p.items.push(Item::line(
                 names[k],
                 color,
@@ -513,7 +532,8 @@ pub fn measurements(c: &Collector) -> Section {
             continue;
         }
         let (unit, k) = match a {
-            Aid::Heading => ("arcmin", arcmin(1.0)),
+            // The alignment's innovation is an azimuth, as the heading's.
+            Aid::Heading | Aid::Alignment => ("arcmin", arcmin(1.0)),
             Aid::Altitude => ("m", 1.0),
             _ => ("m/s", 1.0),
         };
