@@ -1,4 +1,5 @@
-//! packaging/: the systemd unit and the logrotate snippet.
+//! packaging/: the systemd unit, its drop-ins (real time, a metrics allow-list) and the logrotate
+//! snippet (its postrotate failure path played with stand-in commands).
 //!
 //! The unit's key lines are checked by parsing it, and its ExecStart arguments against the
 //! binary's own command line; `systemd-analyze verify` checks the unit (Debian package
@@ -249,4 +250,175 @@ fn logrotate_snippet_rotates_without_creating_the_file() {
         !logs.join("gateway.log").exists(),
         "logrotate created the file"
     );
+}
+
+const DROP_INS: [&str; 2] = ["realtime.conf", "metrics-allow.conf"];
+
+fn drop_in_text(name: &str) -> String {
+    std::fs::read_to_string(repo(&format!("packaging/adins.service.d/{name}"))).unwrap()
+}
+
+/// The real-time drop-in sets FIFO below the threaded IRQ handlers on one CPU and lifts
+/// exactly the two restrictions that forbid it inside the unit, keeping the rest of the
+/// system call filter; the metrics drop-in is the shipped command with `--metrics` and an
+/// allow-list after a deny-all.
+#[test]
+fn drop_ins_key_lines() {
+    let rt = section(&drop_in_text("realtime.conf"), "Service");
+    assert_eq!(one(&rt, "CPUSchedulingPolicy"), "fifo");
+    let prio: u32 = one(&rt, "CPUSchedulingPriority").parse().unwrap();
+    assert!((1..50).contains(&prio), "{prio}");
+    assert!(!one(&rt, "CPUAffinity").is_empty());
+    assert!(values(&rt, "CPUSchedulingResetOnFork").is_empty());
+    assert_eq!(one(&rt, "RestrictRealtime"), "no");
+    assert_eq!(
+        values(&rt, "SystemCallFilter"),
+        ["", "@system-service", "~@privileged"],
+        "the filter is reset, then the shipped one without ~@resources"
+    );
+    let shipped = section(&unit_text(), "Service");
+    assert!(values(&shipped, "SystemCallFilter").contains(&"~@privileged @resources"));
+
+    let m = section(&drop_in_text("metrics-allow.conf"), "Service");
+    let exec = values(&m, "ExecStart");
+    assert_eq!(exec.len(), 2, "{exec:?}");
+    assert_eq!(exec[0], "", "ExecStart= must be cleared first");
+    assert_eq!(
+        exec[1],
+        format!("{} --metrics 0.0.0.0:9464", one(&shipped, "ExecStart"))
+    );
+    assert_eq!(one(&m, "IPAddressDeny"), "any");
+    assert!(values(&m, "IPAddressAllow").contains(&"localhost"));
+}
+
+/// `systemd-analyze verify` of the shipped unit with both drop-ins beside it (as under
+/// /etc/systemd/system/adins.service.d/): no warning; and a bad key in a drop-in is reported,
+/// so the drop-ins were read.
+#[test]
+fn drop_ins_pass_systemd_analyze_verify() {
+    if !require_tool("systemd-analyze") {
+        eprintln!("NOT VERIFIED: packaging/adins.service.d/ checked by parsing only");
+        return;
+    }
+    let dir = TempDir::new("pkg-drop-ins");
+    let here = |t: String| {
+        t.replace(
+            &format!("ExecStart={INSTALLED_BIN} "),
+            &format!("ExecStart={ADINS} "),
+        )
+    };
+    let unit = dir.join("adins.service");
+    std::fs::write(&unit, here(unit_text())).unwrap();
+    let d = dir.join("adins.service.d");
+    std::fs::create_dir_all(&d).unwrap();
+    for name in DROP_INS {
+        std::fs::write(d.join(name), here(drop_in_text(name))).unwrap();
+    }
+    let verify = || {
+        let out = Command::new("systemd-analyze")
+            .args(["verify", "--man=no"])
+            .arg(&unit)
+            .output()
+            .unwrap();
+        let said = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (out.status.success(), said)
+    };
+    let (ok, said) = verify();
+    assert!(
+        ok && said.trim().is_empty(),
+        "systemd-analyze verify:\n{said}"
+    );
+    let mut rt = here(drop_in_text("realtime.conf"));
+    rt.push_str("NotAKey=1\n");
+    std::fs::write(d.join("realtime.conf"), rt).unwrap();
+    let (_, said) = verify();
+    assert!(
+        said.contains("NotAKey"),
+        "the drop-ins were not read:\n{said}"
+    );
+}
+
+/// When the daemon runs but the signal fails, the rotation fails and the failure is logged
+/// for the journal (logger); a stopped daemon is no failure. `systemctl` and `logger` are
+/// stand-ins on PATH that play each case and write down what they were asked.
+#[test]
+fn logrotate_postrotate_failure_reaches_the_journal() {
+    if !require_tool("logrotate") {
+        eprintln!("NOT RUN: the postrotate script's failure path");
+        return;
+    }
+    let text = std::fs::read_to_string(repo("packaging/adins.logrotate")).unwrap();
+    assert!(!text.contains("|| true"), "postrotate discards its failure");
+    for (case, active, kill_fails) in [
+        ("kill-fails", true, true),
+        ("stopped", false, false),
+        ("ok", true, false),
+    ] {
+        let dir = TempDir::new(&format!("pkg-postrotate-{case}"));
+        let (logs, bin) = (dir.join("log"), dir.join("bin"));
+        std::fs::create_dir_all(&logs).unwrap();
+        std::fs::create_dir_all(&bin).unwrap();
+        std::fs::write(logs.join("gateway.log"), "(1.000000) vcan0 123#00\n").unwrap();
+        let calls = dir.join("calls");
+        let stub = |name: &str, body: &str| {
+            use std::os::unix::fs::PermissionsExt as _;
+            let p = bin.join(name);
+            std::fs::write(
+                &p,
+                format!(
+                    "#!/bin/sh\necho \"{name} $*\" >> '{}'\n{body}\n",
+                    calls.display()
+                ),
+            )
+            .unwrap();
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+        };
+        stub(
+            "systemctl",
+            &format!(
+                "case \"$1\" in is-active) exit {};; kill) {} ;; esac",
+                if active { 0 } else { 3 },
+                if kill_fails {
+                    "echo 'Failed to kill unit adins.service' >&2; exit 1"
+                } else {
+                    "exit 0"
+                }
+            ),
+        );
+        stub("logger", "exit 0");
+        let conf = dir.join("adins");
+        std::fs::write(
+            &conf,
+            text.replace("/var/log/adins/", &format!("{}/", logs.display())),
+        )
+        .unwrap();
+        let path = format!("{}:/usr/sbin:/usr/bin:/sbin:/bin", bin.display());
+        let out = Command::new("logrotate")
+            .arg("--force")
+            .arg("--state")
+            .arg(dir.join("state"))
+            .arg(&conf)
+            .env("PATH", path)
+            .output()
+            .unwrap();
+        let said = std::fs::read_to_string(&calls).unwrap_or_default();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(logs.join("gateway.log.1").exists(), "{case}: not rotated");
+        if kill_fails {
+            assert!(!out.status.success(), "{case}: logrotate passed: {err}");
+            assert!(
+                said.lines()
+                    .any(|l| l.starts_with("logger ") && l.contains("adins.service")),
+                "{case}: nothing logged: {said}"
+            );
+        } else {
+            assert!(out.status.success() && err.is_empty(), "{case}: {err}");
+            assert!(!said.contains("logger"), "{case}: {said}");
+            assert_eq!(said.contains("systemctl kill"), active, "{case}: {said}");
+        }
+    }
 }
