@@ -546,6 +546,7 @@ fn latency_is_the_log_stamp_of_gateway_frames_minus_their_cause() {
         let v = l[k].as_f64().unwrap();
         assert!((v - 700e-6).abs() < 1e-9, "{k} {v}");
     }
+    assert_eq!(l["measured"], true, "{l}");
     assert!(l["note"].as_str().unwrap().contains("kernel"), "{l}");
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("data-plot=\"latency\""));
@@ -554,13 +555,115 @@ fn latency_is_the_log_stamp_of_gateway_frames_minus_their_cause() {
     let r = report(&plain, &[]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     let l = &summary(&plain)["latency"];
-    assert_eq!(l["p99_s"], 0.0, "{l}");
+    assert_eq!(l["measured"], false, "{l}");
+    assert!(l["p99_s"].is_null(), "{l}");
     assert!(
         l["note"].as_str().unwrap().contains("0 by construction"),
         "{l}"
     );
     let html = std::fs::read_to_string(plain.join("report.html")).unwrap();
     assert!(!html.contains("data-plot=\"latency\""));
+}
+
+/// A daemon's `--record` stamps its frames with their cause's stamp, in epoch time: the sim log
+/// moved to 2026 is such a record. f64 seconds at that scale leave a residue of a few ns on the
+/// difference; the report still says 0 by construction and claims no measured latency.
+#[test]
+fn a_record_with_epoch_stamps_has_no_measured_latency() {
+    let f = fixture();
+    const EPOCH_US: u64 = 1_797_724_800_000_000; // 2026-12-20
+    let log = f.dir.join("epoch-record.log");
+    let mut w = LogWriter::new(std::io::BufWriter::new(
+        std::fs::File::create(&log).unwrap(),
+    ));
+    for (us, iface, frame) in &records(&f.log) {
+        w.write(&LogRecord::new(Timestamp::from_micros(EPOCH_US + us), iface, *frame).unwrap())
+            .unwrap();
+    }
+    w.flush().unwrap();
+    drop(w);
+    let out = f.dir.join("epoch-record");
+    let r = adins(&[
+        "report",
+        log.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    let l = &summary(&out)["latency"];
+    assert!(l["matched_with_replay"].as_u64().unwrap() > 0, "{l}");
+    assert_eq!(l["measured"], false, "{l}");
+    for k in ["p50_s", "p99_s"] {
+        assert!(l[k].is_null(), "{k}: {l}");
+    }
+    assert!(l["outputs"]["max"].is_null(), "{l}");
+    assert!(
+        l["note"].as_str().unwrap().contains("0 by construction"),
+        "{l}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(!html.contains("data-plot=\"latency\""));
+}
+
+/// One figure of a report page: its SVG and its legend, (series name, `rgb(r,g,b)`).
+fn figure<'a>(html: &'a str, plot: &str) -> (&'a str, Vec<(String, String)>) {
+    let at = html
+        .find(&format!("data-plot=\"{plot}\""))
+        .unwrap_or_else(|| panic!("no plot {plot}"));
+    let fig = &html[at..at + html[at..].find("</figure>").unwrap()];
+    let (svg, legend) = fig.split_at(fig.find("<div class=\"legend\">").unwrap());
+    let series = legend
+        .split("<span><i style=\"background:")
+        .skip(1)
+        .map(|s| {
+            let (color, rest) = s.split_once("\"></i>").unwrap();
+            let name = rest.split_once("</span>").unwrap().0;
+            (name.to_string(), color.to_string())
+        })
+        .collect();
+    (svg, series)
+}
+
+/// North and east have one colour each on every plot of the page that has both, and the
+/// alignment's innovation (an azimuth) is in arcmin.
+#[test]
+fn axes_keep_their_colours_and_angles_their_unit() {
+    let out = fixture().dir.join("report-colours");
+    let r = report(&out, &[]);
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let colour = |plot: &str, name: &str| -> String {
+        let (_, legend) = figure(&html, plot);
+        legend
+            .iter()
+            .find(|(n, _)| n == name)
+            .unwrap_or_else(|| panic!("{plot} has no {name}: {legend:?}"))
+            .1
+            .clone()
+    };
+    for name in ["north", "east"] {
+        let want = colour("ins_minus_corrected_position", name);
+        for plot in [
+            "sigma_position",
+            "sigma_velocity",
+            "ins_minus_corrected_velocity",
+        ] {
+            assert_eq!(colour(plot, name), want, "{name} on {plot}");
+        }
+    }
+    assert_ne!(
+        colour("sigma_position", "north"),
+        colour("sigma_position", "east")
+    );
+    let (svg, _) = figure(&html, "innovation_alignment");
+    // plotters writes each label as `<text …>\nLABEL\n</text>`.
+    let labels: Vec<&str> = svg
+        .split("<text")
+        .skip(1)
+        .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim()))
+        .collect();
+    assert!(labels.contains(&"arcmin"), "{labels:?}");
+    assert!(!labels.contains(&"m/s"), "{labels:?}");
 }
 
 /// The short sim log with faults: the ADC silent from 100 s to 110 s of log time and one
