@@ -53,8 +53,8 @@ use timers::{RxTimer, RxTimers, SourceTimer, SourceTimers};
 
 use crate::can::frame::Frame;
 use crate::codec::message::DecodeError;
-use crate::nav::feedback::Reset;
 use crate::nav::aid::flux_valve::Alignment;
+use crate::nav::feedback::Reset;
 use crate::nav::navigator::{self, Aid, Navigator, NavigatorConfig};
 use crate::nav::params::si;
 use crate::nav::sensors::FluxValveSample;

@@ -1,7 +1,6 @@
 //! The engine's phase (what the status frame reports) and the coarse azimuth alignment that
 //! ends the `Align` phase.
 
-
 /// Engine phase, as the status frame reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "SCREAMING_SNAKE_CASE")]
