@@ -4,7 +4,7 @@
 
 use crate::codec::catalog::{Catalog, MsgIndex};
 use crate::codec::units::Quantity;
-use crate::config::{ConfigSource, Invalid, Origin};
+use crate::config::{ConfigSource, Invalid, Origin, positive};
 use crate::nav::aid::air_data::AirAngles;
 use crate::nav::navigator::{ErrorModel, Mode};
 use crate::nav::params::{ErrorSources, WindModelId};
@@ -359,17 +359,6 @@ impl GatewayConfig {
     /// An error about `key` of this configuration found after loading, with the key's line.
     pub fn error(&self, key: &str, reason: impl Into<String>) -> ConfigError {
         self.source.error(key, reason)
-    }
-}
-
-fn positive(key: &str, v: f64) -> Result<(), Invalid> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(Invalid::new(
-            key,
-            format!("must be a positive number, got {v}"),
-        ))
     }
 }
 

@@ -171,3 +171,67 @@ pub struct Status {
     /// None before the first INS cycle.
     pub solution: Option<Solution>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys<T: serde::Serialize>(t: &T) -> Vec<String> {
+        match serde_json::to_value(t).unwrap() {
+            serde_json::Value::Object(m) => m.keys().cloned().collect(),
+            v => panic!("not an object: {v}"),
+        }
+    }
+
+    /// The status JSON's names, written out as dashboards, `top`, the report and scripts
+    /// read them: the sensor list must keep giving these, in this order.
+    #[test]
+    fn the_status_json_keeps_its_names_and_their_order() {
+        let mut c = keys(&Counters::default());
+        let mut want: Vec<&str> = vec![
+            "frames_in",
+            "frames_used",
+            "frames_unknown_id",
+            "frames_error",
+            "frames_remote",
+            "frames_malformed",
+            "frames_id_conflict",
+            "frames_fd_mismatch",
+            "frames_unmapped",
+            "frames_orphan",
+            "frames_duplicate",
+            "parity_words",
+            "unusable_words",
+            "ins_cycles",
+            "ins_rejected",
+            "adc_samples",
+            "adc_rejected",
+            "fv_samples",
+            "fv_rejected",
+            "out_of_order",
+            "range_rejected",
+            "incomplete_cycles",
+            "frames_out",
+            "outbox_overflow",
+            "outputs_saturated",
+            "tag_wraps",
+            "restarts",
+        ];
+        // serde_json's map is sorted: compare as sets, and the order through the text.
+        let text = serde_json::to_string(&Counters::default()).unwrap();
+        let at: Vec<usize> = want
+            .iter()
+            .map(|k| text.find(&format!("\"{k}\"")).expect(k))
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "order changed: {text}");
+        c.sort();
+        want.sort();
+        assert_eq!(c, want);
+        let h = serde_json::to_string(&Health::default()).unwrap();
+        assert_eq!(
+            h,
+            "{\"ins_ok\":false,\"adc_ok\":false,\"fv_ok\":false,\"last_ins_t\":null,\
+             \"last_adc_t\":null,\"last_fv_t\":null,\"last_ins_rx\":null}"
+        );
+    }
+}

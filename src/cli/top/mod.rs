@@ -3,14 +3,13 @@
 //! (`adins run --metrics ADDR`: another machine's gateway). Reading a file needs no network
 //! and no port, works on the rig itself or over a shared directory, and cannot disturb the
 //! daemon (it writes the file atomically; `top` only reads it). The metrics carry the same
-//! snapshot, read back into the JSON's shape ([`from_metrics`]).
+//! snapshot, read back into the JSON's shape ([`crate::driver::metrics::scrape`]).
 //!
 //! A missing, unreadable or half-written file, or an endpoint that does not answer, is shown
 //! as such and read again next interval; the terminal is restored on exit, on error and on
 //! panic (ratatui's panic hook).
 
 mod draw;
-mod from_metrics;
 mod model;
 
 use crate::cli::exit::usage;
@@ -106,6 +105,7 @@ fn watch(terminal: &mut ratatui::DefaultTerminal, args: &TopArgs) -> Result<()> 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::driver::metrics::scrape as from_metrics;
     use ratatui::Terminal;
     use ratatui::backend::TestBackend;
     use std::path::Path;

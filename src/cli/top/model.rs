@@ -4,8 +4,8 @@
 //! read loosely (`serde_json::Value`): a field a newer daemon adds is ignored, one an older daemon
 //! lacks shows as `–`, so `top` keeps working across versions.
 
-use super::from_metrics;
 use crate::driver::metrics::parse::Scrape;
+use crate::driver::metrics::scrape as from_metrics;
 use serde_json::Value;
 use std::net::SocketAddr;
 use std::path::Path;

@@ -12,6 +12,7 @@
 pub mod http;
 pub mod parse;
 pub mod render;
+pub mod scrape;
 #[cfg(test)]
 mod server_tests;
 #[cfg(test)]

@@ -392,3 +392,26 @@ fn the_grafana_dashboard_uses_only_metrics_the_endpoint_serves() {
         assert!(text.contains(want), "{want}");
     }
 }
+
+/// The per-sensor metrics keep the names dashboards query (packaging's Grafana board among
+/// them), written out here rather than taken from the sensor list.
+#[test]
+fn per_sensor_metrics_keep_their_names() {
+    let (_, s, _) = scrape();
+    for name in [
+        "adins_engine_ins_cycles_total",
+        "adins_engine_ins_rejected_total",
+        "adins_engine_adc_samples_total",
+        "adins_engine_adc_rejected_total",
+        "adins_engine_fv_samples_total",
+        "adins_engine_fv_rejected_total",
+    ] {
+        assert!(s.get(name, &[]).is_some(), "{name}");
+    }
+    for source in ["ins", "adc", "flux_valve"] {
+        assert!(
+            s.get("adins_source_ok", &[("source", source)]).is_some(),
+            "{source}"
+        );
+    }
+}

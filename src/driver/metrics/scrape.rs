@@ -1,9 +1,9 @@
-//! `adins top --metrics ADDR`: a scrape of the daemon's endpoint read back into the shape of
-//! the status JSON, so one screen serves both sources. The renderer names every metric after
+//! A scrape of the daemon's endpoint read back into the shape of the status JSON (what
+//! `adins top --metrics ADDR` shows), so one screen serves both sources. The renderer names every metric after
 //! its status field (`adins_engine_<field>_total`, `adins_link_<field>_total{iface}` …), so
 //! the mapping back is by name, not a list to keep in step.
 
-use crate::driver::metrics::parse::Scrape;
+use super::parse::Scrape;
 use crate::wire::Sensor;
 use serde_json::{Map, Value, json};
 use std::io::{Read as _, Write as _};
