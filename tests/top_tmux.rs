@@ -245,3 +245,35 @@ fn top_without_a_terminal_is_a_usage_error() {
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
     }
 }
+
+/// The health `top` shows after the INS stops: an aiding sensor that goes on sending stays
+/// "ok", one that stops too is lost after its timeout on the receive clock — not frozen as the
+/// last INS cycle left it (the source clock stands still with the INS).
+#[test]
+fn aiding_sensors_are_judged_on_the_receive_clock_while_the_ins_is_silent() {
+    let mut feed = Feed::new();
+    feed.cycles(100);
+    let h = feed.engine.health();
+    assert!(h.ok.values().all(|&ok| ok), "all alive at first: {h:?}");
+    // The INS stops; the ADC goes on for 3 s at 50 Hz, the flux valve stops with the INS.
+    let t0 = 1000.0 + 100.0 * 0.02;
+    for k in 0..150 {
+        let t = t0 + f64::from(k) * 0.02;
+        for f in feed.adc.frames(t) {
+            feed.engine.on_frame(RxTime(t), &f);
+        }
+        while feed.engine.poll_transmit().is_some() {}
+    }
+    let h = feed.engine.health();
+    use adins::wire::Sensor;
+    assert!(!h.ok[Sensor::Ins], "the INS is silent: {h:?}");
+    assert!(h.ok[Sensor::Adc], "the ADC is still sending: {h:?}");
+    assert!(
+        !h.ok[Sensor::FluxValve],
+        "the flux valve stopped 3 s ago: {h:?}"
+    );
+    // Then the ADC stops too: lost at the next heartbeat after its timeout.
+    feed.engine.handle_timeout(RxTime(t0 + 3.0 + 2.0));
+    let h = feed.engine.health();
+    assert!(!h.ok[Sensor::Adc], "the ADC stopped 2 s ago: {h:?}");
+}

@@ -82,6 +82,9 @@ pub struct Engine {
     ok: PerSensor<bool>,
     /// Source time of each sensor's last accepted sample.
     last_t: PerSensor<Option<SourceTime>>,
+    /// Receive time of each sensor's last accepted sample: the aiding sensors' health while
+    /// the INS is silent (its cycles move the source clock, which then stands still).
+    last_rx: PerSensor<Option<RxTime>>,
     /// The coarse azimuth alignment's averaging, the direct flight's own (`nav::aid`).
     align: Alignment,
     phase: Phase,
@@ -151,6 +154,7 @@ impl Engine {
             fv: FluxValveSource::default(),
             ok: PerSensor::default(),
             last_t: PerSensor::default(),
+            last_rx: PerSensor::default(),
             align: Alignment::default(),
             phase: Phase::Init,
             resets: ResetTracker::new(),
@@ -343,6 +347,7 @@ impl Engine {
                 }
                 RxTimer::SilentStatus => {}
             }
+            self.aiding_health_on_receive_clock(d);
             self.emit_status();
             let period = self.status_period();
             let behind = now - d;
@@ -449,6 +454,7 @@ impl Engine {
     fn accepted(&mut self, s: Sensor, t: SourceTime) {
         self.counters.samples[s] += 1;
         self.last_t[s] = Some(t);
+        self.last_rx[s] = Some(self.rx_now);
         self.events.push(Event::Sample {
             sensor: s,
             rx: self.rx_now,
@@ -531,6 +537,16 @@ impl Engine {
         self.set_phase(next);
     }
 
+    /// While no INS cycle moves the source clock, each aiding sensor is judged by the receive
+    /// time of its last sample at `now`: one that stops with the INS is reported lost after its
+    /// timeout instead of staying as the last INS cycle left it.
+    fn aiding_health_on_receive_clock(&mut self, now: RxTime) {
+        for s in Sensor::ALL.into_iter().filter(|&s| s != Sensor::Ins) {
+            let timeout = self.cfg.compiled[s].timeout_s;
+            self.ok[s] = self.last_rx[s].is_some_and(|r| now - r <= timeout);
+        }
+    }
+
     fn aligned(&self) -> bool {
         self.align.samples >= self.cfg.file.filter.coarse_alignment_samples
     }
@@ -561,6 +577,7 @@ impl Engine {
         self.fv = FluxValveSource::default();
         self.ok = PerSensor::default();
         self.last_t = PerSensor::default();
+        self.last_rx = PerSensor::default();
     }
 
     fn on_flux_valve(&mut self, t: SourceTime, v: &[f64; assembly::MAX_FIELDS], unusable: u32) {
