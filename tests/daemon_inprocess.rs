@@ -5,6 +5,8 @@
 //! daemon's timers run on one virtual time: a test of 300 s takes milliseconds, the same way
 //! every time. The vcan suite (tests/vcan_*.rs) checks the same against the kernel.
 
+mod common;
+
 use adins::can::frame::{CanId, Frame};
 use adins::driver::control::Control;
 use adins::driver::daemon::{self, Daemon, DaemonSummary, ServeOptions};
@@ -17,15 +19,12 @@ use adins::rig::{Rig, RigOptions};
 use adins::sim::scenario_file;
 use adins::wire::PerSensor;
 use adins::wire::Sensor;
+use common::fake::{rx_and_tx, serve_options};
+use common::root;
 use std::collections::BTreeMap;
 use std::future::Future;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 use tokio::sync::mpsc;
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn config() -> GatewayConfig {
     GatewayConfig::load(&root().join("config/gateway.toml")).expect("config/gateway.toml")
@@ -39,16 +38,6 @@ fn dir(test: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
-}
-
-/// `adins run`'s defaults: no files, 50 ms of receive grace.
-fn serve_options() -> ServeOptions {
-    ServeOptions {
-        record: None,
-        status_json: None,
-        rx_grace: Duration::from_millis(50),
-        metrics: None,
-    }
 }
 
 /// A frame no configured message has: the engine counts it, nothing more.
@@ -114,13 +103,8 @@ fn record_lines(p: &Path) -> (usize, usize) {
 #[tokio::test(start_paused = true)]
 async fn an_rx_interface_down_and_up_again_is_one_outage_one_recovery_and_one_gap() {
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
     let (s, ()) = run_daemon(links, serve_options(), move |_ctl| async move {
         for k in 1..=10 {
             bus.sleep_until(t0 + 0.1 * f64::from(k)).await;
@@ -159,13 +143,8 @@ async fn an_rx_interface_down_and_up_again_is_one_outage_one_recovery_and_one_ga
 #[tokio::test(start_paused = true)]
 async fn an_interface_deleted_and_re_created_gets_a_new_socket_counted_as_a_reopen() {
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
     let (s, ()) = run_daemon(links, serve_options(), move |_ctl| async move {
         for k in 1..=10 {
             bus.sleep_until(t0 + 0.1 * f64::from(k)).await;
@@ -197,13 +176,8 @@ async fn socket_overflow_and_rx_dropped_are_counted_in_the_status() {
     let dir = dir("overflow");
     let status = dir.join("status.json");
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
     let o = ServeOptions {
         status_json: Some(status.clone()),
         ..serve_options()
@@ -246,13 +220,8 @@ async fn control_reopen_moves_the_record_to_a_new_file_after_a_rename() {
     let record = dir.join("gw.log");
     let rotated = dir.join("gw.log.1");
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
     let o = ServeOptions {
         record: Some(record.clone()),
         ..serve_options()
@@ -329,13 +298,8 @@ async fn stop_writes_the_final_status_and_ends_the_bus_with_the_final_gw_status(
 #[tokio::test(start_paused = true)]
 async fn a_frame_stamped_before_a_timer_already_handled_is_counted_late() {
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
     let (s, ()) = run_daemon(links, serve_options(), move |_ctl| async move {
         // The status timer at t0 + 1 is handled at t0 + 1 + grace, up to t0 + 1.
         bus.sleep_until(t0 + 1.2).await;
@@ -400,13 +364,8 @@ async fn a_full_tx_queue_holds_256_frames_drops_the_rest_and_sends_them_in_order
     let dir = dir("tx_full");
     let status = dir.join("status.json");
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
     let o = ServeOptions {
         status_json: Some(status.clone()),
         ..serve_options()

@@ -6,36 +6,26 @@
 mod common;
 
 use adins::driver::control::Control;
-use adins::driver::daemon::{self, Daemon, ServeOptions};
+use adins::driver::daemon::{self, Daemon};
 use adins::driver::fake::FakeBus;
 use adins::driver::histogram::Latency;
 use adins::driver::metrics::render::render;
 use adins::driver::metrics::{Snapshot, histograms};
 use adins::engine::Engine;
 use adins::engine::config::GatewayConfig;
+use common::fake::{rx_and_tx, serve_options};
 use common::{repo, require_tool};
 use std::io::Write;
 use std::process::{Command, Stdio};
 use std::sync::Arc;
-use std::time::Duration;
 use tokio::sync::mpsc;
 
 /// The rendered metrics of a daemon that ran 2 s on a quiet bus, latencies filled in.
 async fn rendered() -> String {
     let bus = &FakeBus::new();
-    bus.add("can0");
-    bus.add("can1");
+    let links = rx_and_tx(bus);
     let t0 = bus.now();
-    let links = vec![
-        bus.link("can0", true, false).unwrap(),
-        bus.link("can1", false, true).unwrap(),
-    ];
-    let o = ServeOptions {
-        record: None,
-        status_json: None,
-        rx_grace: Duration::from_millis(50),
-        metrics: None,
-    };
+    let o = serve_options();
     let gw = GatewayConfig::load(&repo("config/gateway.toml")).unwrap();
     let d = Daemon::with_links(Engine::new(gw), links, &o).unwrap();
     let (tx, rx) = mpsc::channel(4);

@@ -6,6 +6,7 @@
 
 pub mod bin;
 pub mod daemon;
+pub mod fake;
 pub mod fs;
 pub mod tmux;
 pub mod tools;
